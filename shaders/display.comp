@@ -1,0 +1,45 @@
+#version 450
+// The display pass: composites the shaded intensity, the enhancement factor
+// and the selection highlight into the 8-bit output image. An intensity is
+// written as the sRGB-encoded gray code value round(255 * i).
+layout(local_size_x = 16, local_size_y = 16, local_size_z = 1) in;
+
+layout(set = 0, binding = 0) uniform texture2D intensity_texture;
+layout(set = 0, binding = 1) uniform utexture2D id_texture;
+layout(set = 0, binding = 2, rgba8) uniform image2D output_image;
+#ifdef ENHANCE
+layout(set = 0, binding = 3, r32f) uniform image2D factor_image;
+#endif
+#ifdef HIGHLIGHT
+// One bit per object id: bit (id & 31) of word (id >> 5).
+layout(set = 0, binding = 4, std430) readonly buffer Selection {
+    uint bits[];
+} selection;
+#endif
+
+layout(std430, push_constant) uniform DisplayPush {
+    vec4 background;
+    vec4 highlight;  // rgb, w: mix amount
+    uvec4 info;      // width, height, reference object id, selection words
+} pc;
+
+void main() {
+    ivec2 at = ivec2(gl_GlobalInvocationID.xy);
+    if (at.x >= int(pc.info.x) || at.y >= int(pc.info.y)) {
+        return;
+    }
+    uint id = texelFetch(id_texture, at, 0).r;
+    vec3 color = (id == 0u) ? pc.background.rgb : vec3(texelFetch(intensity_texture, at, 0).r);
+#ifdef HIGHLIGHT
+    uint word = id >> 5u;
+    if (id != 0u && word < pc.info.w && (selection.bits[word] & (1u << (id & 31u))) != 0u) {
+        // The reference object gets a lighter tint than the rest.
+        float amount = (id == pc.info.z) ? pc.highlight.w * 0.5 : pc.highlight.w;
+        color = mix(color, pc.highlight.rgb, amount);
+    }
+#endif
+#ifdef ENHANCE
+    color *= imageLoad(factor_image, at).r;
+#endif
+    imageStore(output_image, at, vec4(clamp(color, 0.0, 1.0), 1.0));
+}

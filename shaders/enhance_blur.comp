@@ -1,0 +1,49 @@
+#version 450
+// One direction of the separable Gaussian of the unsharp mask (Luft et al.
+// 2006). The first pass reads the depth attachment and converts it to
+// linear depth in units of the scene radius; the second blurs that.
+layout(local_size_x = 16, local_size_y = 16, local_size_z = 1) in;
+
+#ifdef FROM_DEPTH
+layout(set = 0, binding = 0) uniform texture2D src_depth;
+#else
+layout(set = 0, binding = 0, r32f) uniform image2D src;
+#endif
+layout(set = 0, binding = 1, r32f) uniform image2D dst;
+
+layout(std430, push_constant) uniform BlurPush {
+    ivec2 size;
+    ivec2 axis;      // (1, 0) or (0, 1)
+    float sigma;     // pixels
+    int radius;      // ceil(3 sigma)
+    float near;      // camera near distance
+    float far;       // background distance, in the same units
+    float inv_scale; // 1 / scene radius
+} pc;
+
+float load(ivec2 q) {
+    q = clamp(q, ivec2(0), pc.size - 1);
+#ifdef FROM_DEPTH
+    float d = texelFetch(src_depth, q, 0).r;
+    // Reverse-Z with an infinite far plane: d = near / distance.
+    float z = (d * pc.far > pc.near) ? pc.near / d : pc.far;
+    return z * pc.inv_scale;
+#else
+    return imageLoad(src, q).r;
+#endif
+}
+
+void main() {
+    ivec2 at = ivec2(gl_GlobalInvocationID.xy);
+    if (at.x >= pc.size.x || at.y >= pc.size.y) {
+        return;
+    }
+    float sum = 0.0;
+    float weight = 0.0;
+    for (int k = -pc.radius; k <= pc.radius; k++) {
+        float w = exp(-float(k * k) / (2.0 * pc.sigma * pc.sigma));
+        sum += w * load(at + k * pc.axis);
+        weight += w;
+    }
+    imageStore(dst, at, vec4(sum / weight, 0.0, 0.0, 0.0));
+}

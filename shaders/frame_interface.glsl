@@ -1,0 +1,15 @@
+// Resources shared by the G-buffer stages: the camera uniform buffer and the
+// per-object push constants (src/render/gpu_types.rs mirrors both; the Rust
+// side checks sizes at compile time).
+layout(set = 0, binding = 0, std140) uniform Camera {
+    mat4 view_proj;
+    vec4 eye;      // xyz: eye relative to the scene centre
+    vec4 params;   // x: near plane distance
+} cam;
+
+layout(std430, push_constant) uniform ObjectPush {
+    mat4 projector;  // M_id: (V - scene centre, 1) -> (p, t, r, 1)
+    vec4 gradient;   // q, f, p, constant gray
+    vec4 levels;     // output range lo, hi; unused, unused
+    uvec4 info;      // object id, transfer mode, transfer layer, texels
+} obj;

@@ -1,0 +1,273 @@
+//! What the CLI does, as library functions the tests can call: load a scene
+//! (file or built-in), resolve its style, render frames, report.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use anyhow::{Context, Result};
+use serde_json::{json, Value};
+
+use crate::camera::{Camera, Orbit};
+use crate::gpu::{Device, Instance, ValidationLog};
+use crate::render::display_pass::Selection;
+use crate::render::renderer::GBufferReadback;
+use crate::render::{FrameRequest, PassTiming, RenderSettings, Renderer};
+use crate::scene::{default_scene::default_scene, gltf_loader, Scene};
+use crate::style::{Resolved, Style};
+
+/// Loads a glTF file, or the built-in assembly when `path` is `None`.
+pub fn load_scene(path: Option<&Path>) -> Result<Scene> {
+    match path {
+        None => Ok(default_scene()),
+        Some(p) => Ok(gltf_loader::load(p)?),
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct RenderJob {
+    pub scene: Option<PathBuf>,
+    pub style: Option<PathBuf>,
+    pub extent: [u32; 2],
+    pub orbit: Orbit,
+    pub no_edges: bool,
+    pub no_unsharp: bool,
+    pub validate: bool,
+    pub device: Option<String>,
+    pub frames: u32,
+    pub selection: Selection,
+    pub read_gbuffer: bool,
+}
+
+impl Default for RenderJob {
+    fn default() -> Self {
+        Self {
+            scene: None,
+            style: None,
+            extent: [1024, 768],
+            orbit: Orbit::default(),
+            no_edges: false,
+            no_unsharp: false,
+            validate: false,
+            device: None,
+            frames: 1,
+            selection: Selection::default(),
+            read_gbuffer: false,
+        }
+    }
+}
+
+/// Everything a render produced, with validation counted after shutdown
+/// (leaks are reported when the device is destroyed).
+pub struct RenderReport {
+    pub scene: Scene,
+    pub resolved: Resolved,
+    pub camera: Camera,
+    pub image: image::RgbaImage,
+    pub gbuffer: Option<GBufferReadback>,
+    /// Per pass, the median GPU time over the frames rendered.
+    pub passes: Vec<PassTiming>,
+    pub record_ms: f64,
+    pub frame_ms: f64,
+    pub images: Vec<String>,
+    pub device: String,
+    pub driver: String,
+    pub validation: Option<Arc<ValidationLog>>,
+}
+
+pub fn load_style(path: Option<&Path>) -> Result<Style> {
+    match path {
+        None => Ok(Style::default()),
+        Some(p) => Ok(Style::load(p)?),
+    }
+}
+
+/// Renders a job with a fresh instance and device, torn down before return.
+pub fn render(job: &RenderJob) -> Result<RenderReport> {
+    let scene = load_scene(job.scene.as_deref())?;
+    let mut style = load_style(job.style.as_deref())?;
+    if job.no_edges {
+        style.edges.enabled = false;
+    }
+    if job.no_unsharp {
+        style.unsharp.enabled = false;
+    }
+    let resolved = style.resolve(&scene)?;
+    for (k, &id) in job.selection.ids.iter().enumerate() {
+        if id == 0 || id as usize > scene.objects.len() {
+            anyhow::bail!(
+                "--highlight: object id {id} (entry {k}) is out of range: the scene has ids 1..={}",
+                scene.objects.len()
+            );
+        }
+    }
+    let instance = Instance::new(job.validate)?;
+    let validation = job.validate.then(|| instance.log.clone());
+    let device = Device::new(instance, job.device.as_deref())?;
+    log::info!("device: {} ({})", device.name, device.driver);
+    let aspect = job.extent[0] as f64 / job.extent[1] as f64;
+    let camera = default_camera(&scene, aspect, job.orbit);
+    let settings = RenderSettings {
+        extent: job.extent,
+        selection: job.selection.clone(),
+        label_objects: job.validate,
+    };
+    let mut renderer =
+        Renderer::new(&device, &scene, &resolved, &style, settings).context("setting up the renderer")?;
+    let frames = job.frames.max(1);
+    let mut per_pass: Vec<Vec<f64>> = Vec::new();
+    let mut names = Vec::new();
+    let mut record = Vec::new();
+    let mut total = Vec::new();
+    let mut last = None;
+    for k in 0..frames {
+        let req = FrameRequest {
+            output: k + 1 == frames,
+            gbuffer: job.read_gbuffer && k + 1 == frames,
+        };
+        let out = renderer.render(&scene, &camera, req).context("rendering a frame")?;
+        names = out.passes.iter().map(|p| p.name).collect();
+        per_pass.resize(names.len(), Vec::new());
+        for (slot, p) in per_pass.iter_mut().zip(&out.passes) {
+            if let Some(ms) = p.gpu_ms {
+                slot.push(ms);
+            }
+        }
+        record.push(out.record_ms);
+        total.push(out.record_ms + out.submit_wait_ms);
+        last = Some(out);
+    }
+    let last = last.expect("at least one frame");
+    let passes = names
+        .iter()
+        .zip(&per_pass)
+        .map(|(&name, v)| PassTiming {
+            name,
+            gpu_ms: (!v.is_empty()).then(|| median(v)),
+        })
+        .collect();
+    let images = renderer.image_names();
+    let (dev_name, driver) = (device.name.clone(), device.driver.clone());
+    drop(renderer);
+    drop(device);
+    Ok(RenderReport {
+        scene,
+        resolved,
+        camera,
+        image: last.image.context("the last frame reads the output back")?,
+        gbuffer: last.gbuffer,
+        passes,
+        record_ms: median(&record),
+        frame_ms: median(&total),
+        images,
+        device: dev_name,
+        driver,
+        validation,
+    })
+}
+
+/// The default view: the orbit's direction, distance fitted to the corners
+/// of every object's oriented box, then the orbit's zoom applied.
+pub fn default_camera(scene: &Scene, aspect: f64, orbit: Orbit) -> Camera {
+    let corners: Vec<glam::DVec3> = scene
+        .objects
+        .iter()
+        .flat_map(|o| {
+            (0..8).map(move |k| {
+                let s = |bit: usize| if k & bit == 0 { -1.0 } else { 1.0 };
+                let h = o.obb.half_extents;
+                o.obb.centre
+                    + o.obb.axes[0] * (h.x * s(1))
+                    + o.obb.axes[1] * (h.y * s(2))
+                    + o.obb.axes[2] * (h.z * s(4))
+            })
+        })
+        .collect();
+    let unzoomed = Orbit { zoom: 1.0, ..orbit };
+    let mut cam =
+        Camera::framing(scene.aabb.centre(), scene.radius(), scene.up, aspect, unzoomed).fit_points(&corners, aspect);
+    if orbit.zoom != 1.0 {
+        let dist = (cam.eye - cam.target).length();
+        let new_dist = dist / orbit.zoom;
+        cam.eye = cam.target + (cam.eye - cam.target) * (new_dist / dist);
+        cam.near = (cam.near - (dist - new_dist)).max(new_dist * 1e-4);
+    }
+    cam
+}
+
+pub fn median(v: &[f64]) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    let n = s.len();
+    if n % 2 == 1 {
+        s[n / 2]
+    } else {
+        0.5 * (s[n / 2 - 1] + s[n / 2])
+    }
+}
+
+impl RenderReport {
+    pub fn validation_counts(&self) -> (u32, u32) {
+        self.validation.as_ref().map_or((0, 0), |l| (l.errors(), l.warnings()))
+    }
+
+    pub fn to_json(&self, out: &Path) -> Value {
+        let s = &self.scene.stats;
+        let (errors, warnings) = self.validation_counts();
+        json!({
+            "scene": self.scene.name,
+            "output": out.display().to_string(),
+            "width": self.image.width(),
+            "height": self.image.height(),
+            "objects": self.scene.objects.len(),
+            "draws": s.draws,
+            "vertices": s.vertices,
+            "triangles": s.triangles,
+            "skipped_primitives": s.skipped_primitives,
+            "transfer_functions": self.resolved.transfers.len(),
+            "passes": self.passes.iter().map(|p| json!({"name": p.name, "gpu_ms": p.gpu_ms})).collect::<Vec<_>>(),
+            "record_ms": self.record_ms,
+            "frame_ms": self.frame_ms,
+            "images": self.images,
+            "device": self.device,
+            "driver": self.driver,
+            "notes": self.scene.notes,
+            "validation": {
+                "enabled": self.validation.is_some(),
+                "errors": errors,
+                "warnings": warnings,
+            },
+        })
+    }
+}
+
+/// `projtex info`: counts and per-object bounds.
+pub fn info_json(scene: &Scene) -> Value {
+    let s = &scene.stats;
+    json!({
+        "scene": scene.name,
+        "objects": scene.objects.len(),
+        "draws": s.draws,
+        "vertices": s.vertices,
+        "triangles": s.triangles,
+        "skipped_primitives": s.skipped_primitives,
+        "centre": scene.centre.to_array(),
+        "aabb": {"min": scene.aabb.min.to_array(), "max": scene.aabb.max.to_array()},
+        "notes": scene.notes,
+        "per_object": scene.objects.iter().map(|o| json!({
+            "id": o.id,
+            "name": o.name,
+            "node": o.node,
+            "draws": o.draws.len(),
+            "triangles": o.draws.iter().map(|d| d.index_count as u64 / 3).sum::<u64>(),
+            "aabb": {"min": o.aabb.min.to_array(), "max": o.aabb.max.to_array()},
+            "obb": {
+                "centre": o.obb.centre.to_array(),
+                "axes": o.obb.axes.map(|a| a.to_array()),
+                "half_extents": o.obb.half_extents.to_array(),
+            },
+        })).collect::<Vec<_>>(),
+    })
+}

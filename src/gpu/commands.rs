@@ -1,0 +1,122 @@
+//! Command recording and submission.
+
+use std::sync::Arc;
+
+use ash::vk;
+
+use super::barrier::{image_barrier, Access};
+use super::handles::{CommandPool, Fence};
+use super::image::Image;
+use super::{Device, GpuError, VkResultExt};
+
+/// One command pool with one primary command buffer and its fence: enough
+/// for a headless renderer that waits for each frame.
+pub struct CommandContext {
+    pub cmd: vk::CommandBuffer,
+    fence: Fence,
+    pool: CommandPool,
+    device: Arc<Device>,
+}
+
+impl CommandContext {
+    pub fn new(device: &Arc<Device>, name: &str) -> Result<Self, GpuError> {
+        let info = vk::CommandPoolCreateInfo::default()
+            .queue_family_index(device.queue_family)
+            .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
+        // SAFETY: valid create info; owned right away.
+        let pool = unsafe { device.raw.create_command_pool(&info, None) }.call("vkCreateCommandPool")?;
+        let pool = CommandPool::from_raw(device, pool, &format!("{name} pool"));
+        let alloc = vk::CommandBufferAllocateInfo::default()
+            .command_pool(pool.raw)
+            .level(vk::CommandBufferLevel::PRIMARY)
+            .command_buffer_count(1);
+        // SAFETY: the pool is alive; the buffer is freed with the pool.
+        let cmd = unsafe { device.raw.allocate_command_buffers(&alloc) }.call("vkAllocateCommandBuffers")?[0];
+        device.set_name(cmd, name);
+        // SAFETY: valid create info; owned right away.
+        let fence = unsafe { device.raw.create_fence(&vk::FenceCreateInfo::default(), None) }.call("vkCreateFence")?;
+        let fence = Fence::from_raw(device, fence, &format!("{name} fence"));
+        Ok(Self {
+            cmd,
+            fence,
+            pool,
+            device: device.clone(),
+        })
+    }
+
+    pub fn begin(&self) -> Result<(), GpuError> {
+        let info = vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
+        // SAFETY: the previous submission was waited for in `submit_and_wait`.
+        unsafe {
+            self.device
+                .raw
+                .reset_command_buffer(self.cmd, vk::CommandBufferResetFlags::empty())
+                .call("vkResetCommandBuffer")?;
+            self.device
+                .raw
+                .begin_command_buffer(self.cmd, &info)
+                .call("vkBeginCommandBuffer")
+        }
+    }
+
+    /// Ends recording, submits, and waits until the GPU is done.
+    pub fn submit_and_wait(&self) -> Result<(), GpuError> {
+        let cmds = [self.cmd];
+        let submit = [vk::SubmitInfo::default().command_buffers(&cmds)];
+        // SAFETY: `cmd` is recording and owned by `pool`; the fence is
+        // unsignalled (reset after every wait).
+        unsafe {
+            self.device
+                .raw
+                .end_command_buffer(self.cmd)
+                .call("vkEndCommandBuffer")?;
+            self.device
+                .raw
+                .queue_submit(self.device.queue, &submit, self.fence.raw)
+                .call("vkQueueSubmit")?;
+            self.device
+                .raw
+                .wait_for_fences(&[self.fence.raw], true, u64::MAX)
+                .call("vkWaitForFences")?;
+            self.device.raw.reset_fences(&[self.fence.raw]).call("vkResetFences")
+        }
+    }
+
+    /// Records a barrier for `image` between two accesses.
+    pub fn image_barrier(&self, image: &Image, from: Access, to: Access) {
+        let (src, dst, b) = image_barrier(image.raw, image.desc.subresource_range(), from, to);
+        // SAFETY: `cmd` is recording; `image` is alive.
+        unsafe {
+            self.device
+                .raw
+                .cmd_pipeline_barrier(self.cmd, src, dst, vk::DependencyFlags::empty(), &[], &[], &[b])
+        };
+    }
+
+    /// A global memory barrier (buffer copies to host, uploads to shaders).
+    pub fn memory_barrier(&self, from: Access, to: Access) {
+        let b = [vk::MemoryBarrier::default()
+            .src_access_mask(from.access())
+            .dst_access_mask(to.access())];
+        // SAFETY: `cmd` is recording.
+        unsafe {
+            self.device.raw.cmd_pipeline_barrier(
+                self.cmd,
+                from.stage(),
+                to.stage(),
+                vk::DependencyFlags::empty(),
+                &b,
+                &[],
+                &[],
+            )
+        };
+    }
+
+    pub fn pool(&self) -> vk::CommandPool {
+        self.pool.raw
+    }
+
+    pub fn device(&self) -> &Arc<Device> {
+        &self.device
+    }
+}

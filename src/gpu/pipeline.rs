@@ -1,0 +1,195 @@
+//! Shader modules, descriptor layouts and sets, pipeline layouts, compute
+//! pipelines: the pieces every pass builds from.
+
+use std::sync::Arc;
+
+use ash::vk;
+
+use super::handles::{DescriptorPool, DescriptorSetLayout, Pipeline, PipelineLayout, ShaderModule};
+use super::{Device, GpuError, VkResultExt};
+
+pub fn shader_module(device: &Arc<Device>, spirv: &[u8], name: &str) -> Result<ShaderModule, GpuError> {
+    // read_spv fixes alignment and checks the magic number.
+    let words = ash::util::read_spv(&mut std::io::Cursor::new(spirv))
+        .map_err(|e| GpuError::Unsupported(format!("shader {name}: invalid SPIR-V: {e}")))?;
+    let info = vk::ShaderModuleCreateInfo::default().code(&words);
+    // SAFETY: the words are a SPIR-V module that build.rs validated.
+    let raw = unsafe { device.raw.create_shader_module(&info, None) }.call("vkCreateShaderModule")?;
+    Ok(ShaderModule::from_raw(device, raw, name))
+}
+
+/// A binding of a descriptor set layout.
+#[derive(Clone, Copy, Debug)]
+pub struct Binding {
+    pub binding: u32,
+    pub ty: vk::DescriptorType,
+    pub stages: vk::ShaderStageFlags,
+}
+
+impl Binding {
+    pub const fn new(binding: u32, ty: vk::DescriptorType, stages: vk::ShaderStageFlags) -> Self {
+        Self { binding, ty, stages }
+    }
+}
+
+pub fn set_layout(device: &Arc<Device>, bindings: &[Binding], name: &str) -> Result<DescriptorSetLayout, GpuError> {
+    let raw_bindings: Vec<_> = bindings
+        .iter()
+        .map(|b| {
+            vk::DescriptorSetLayoutBinding::default()
+                .binding(b.binding)
+                .descriptor_type(b.ty)
+                .descriptor_count(1)
+                .stage_flags(b.stages)
+        })
+        .collect();
+    let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&raw_bindings);
+    // SAFETY: valid create info; owned right away.
+    let raw = unsafe { device.raw.create_descriptor_set_layout(&info, None) }.call("vkCreateDescriptorSetLayout")?;
+    Ok(DescriptorSetLayout::from_raw(device, raw, name))
+}
+
+pub fn pipeline_layout(
+    device: &Arc<Device>,
+    set_layouts: &[vk::DescriptorSetLayout],
+    push_bytes: u32,
+    push_stages: vk::ShaderStageFlags,
+    name: &str,
+) -> Result<PipelineLayout, GpuError> {
+    let ranges = [vk::PushConstantRange::default()
+        .stage_flags(push_stages)
+        .offset(0)
+        .size(push_bytes)];
+    let info = vk::PipelineLayoutCreateInfo::default()
+        .set_layouts(set_layouts)
+        .push_constant_ranges(if push_bytes > 0 { &ranges[..] } else { &[] });
+    // SAFETY: valid create info; owned right away.
+    let raw = unsafe { device.raw.create_pipeline_layout(&info, None) }.call("vkCreatePipelineLayout")?;
+    Ok(PipelineLayout::from_raw(device, raw, name))
+}
+
+pub fn compute_pipeline(
+    device: &Arc<Device>,
+    layout: &PipelineLayout,
+    spirv: &[u8],
+    name: &str,
+) -> Result<Pipeline, GpuError> {
+    let module = shader_module(device, spirv, &format!("{name} shader"))?;
+    let stage = vk::PipelineShaderStageCreateInfo::default()
+        .stage(vk::ShaderStageFlags::COMPUTE)
+        .module(module.raw)
+        .name(c"main");
+    let info = [vk::ComputePipelineCreateInfo::default().stage(stage).layout(layout.raw)];
+    // SAFETY: module and layout are alive for the call.
+    let raw = unsafe {
+        device
+            .raw
+            .create_compute_pipelines(vk::PipelineCache::null(), &info, None)
+    }
+    .map_err(|(_, r)| r)
+    .call("vkCreateComputePipelines")?[0];
+    Ok(Pipeline::from_raw(device, raw, name))
+}
+
+/// A pool sized exactly for the sets a pass allocates, with those sets.
+pub struct DescriptorSets {
+    pub sets: Vec<vk::DescriptorSet>,
+    _pool: DescriptorPool,
+}
+
+impl DescriptorSets {
+    /// Allocates one set per layout; `bindings[k]` describes `layouts[k]`.
+    pub fn new(
+        device: &Arc<Device>,
+        layouts: &[(&DescriptorSetLayout, &[Binding])],
+        name: &str,
+    ) -> Result<Self, GpuError> {
+        let mut sizes: Vec<vk::DescriptorPoolSize> = Vec::new();
+        for (_, bindings) in layouts {
+            for b in *bindings {
+                match sizes.iter_mut().find(|s| s.ty == b.ty) {
+                    Some(s) => s.descriptor_count += 1,
+                    None => sizes.push(vk::DescriptorPoolSize {
+                        ty: b.ty,
+                        descriptor_count: 1,
+                    }),
+                }
+            }
+        }
+        let info = vk::DescriptorPoolCreateInfo::default()
+            .max_sets(layouts.len() as u32)
+            .pool_sizes(&sizes);
+        // SAFETY: valid create info; owned right away.
+        let raw = unsafe { device.raw.create_descriptor_pool(&info, None) }.call("vkCreateDescriptorPool")?;
+        let pool = DescriptorPool::from_raw(device, raw, &format!("{name} descriptor pool"));
+        let raw_layouts: Vec<_> = layouts.iter().map(|(l, _)| l.raw).collect();
+        let alloc = vk::DescriptorSetAllocateInfo::default()
+            .descriptor_pool(pool.raw)
+            .set_layouts(&raw_layouts);
+        // SAFETY: the pool was sized for exactly these sets.
+        let sets = unsafe { device.raw.allocate_descriptor_sets(&alloc) }.call("vkAllocateDescriptorSets")?;
+        for (k, s) in sets.iter().enumerate() {
+            device.set_name(*s, &format!("{name} set {k}"));
+        }
+        Ok(Self { sets, _pool: pool })
+    }
+}
+
+/// Collects descriptor writes and submits them in one call.
+#[derive(Default)]
+pub struct DescriptorWrites {
+    images: Vec<(vk::DescriptorSet, u32, vk::DescriptorType, vk::DescriptorImageInfo)>,
+    buffers: Vec<(vk::DescriptorSet, u32, vk::DescriptorType, vk::DescriptorBufferInfo)>,
+}
+
+impl DescriptorWrites {
+    pub fn image(
+        mut self,
+        set: vk::DescriptorSet,
+        binding: u32,
+        ty: vk::DescriptorType,
+        view: vk::ImageView,
+        layout: vk::ImageLayout,
+    ) -> Self {
+        let info = vk::DescriptorImageInfo::default().image_view(view).image_layout(layout);
+        self.images.push((set, binding, ty, info));
+        self
+    }
+
+    pub fn sampler(mut self, set: vk::DescriptorSet, binding: u32, sampler: vk::Sampler) -> Self {
+        let info = vk::DescriptorImageInfo::default().sampler(sampler);
+        self.images.push((set, binding, vk::DescriptorType::SAMPLER, info));
+        self
+    }
+
+    pub fn buffer(mut self, set: vk::DescriptorSet, binding: u32, ty: vk::DescriptorType, buffer: vk::Buffer) -> Self {
+        let info = vk::DescriptorBufferInfo::default().buffer(buffer).range(vk::WHOLE_SIZE);
+        self.buffers.push((set, binding, ty, info));
+        self
+    }
+
+    pub fn submit(self, device: &Device) {
+        let mut writes = Vec::with_capacity(self.images.len() + self.buffers.len());
+        for (set, binding, ty, info) in &self.images {
+            writes.push(
+                vk::WriteDescriptorSet::default()
+                    .dst_set(*set)
+                    .dst_binding(*binding)
+                    .descriptor_type(*ty)
+                    .image_info(std::slice::from_ref(info)),
+            );
+        }
+        for (set, binding, ty, info) in &self.buffers {
+            writes.push(
+                vk::WriteDescriptorSet::default()
+                    .dst_set(*set)
+                    .dst_binding(*binding)
+                    .descriptor_type(*ty)
+                    .buffer_info(std::slice::from_ref(info)),
+            );
+        }
+        // SAFETY: every set, view, sampler and buffer referenced is alive and
+        // not in use by a pending command buffer.
+        unsafe { device.raw.update_descriptor_sets(&writes, &[]) };
+    }
+}

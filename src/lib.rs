@@ -1,0 +1,15 @@
+//! projtex: per-object projective gradient shading of technical 3D models
+//! (Lux, Trapp, Semmo, Döllner 2013) on raw Vulkan.
+
+#![warn(unsafe_op_in_unsafe_fn)]
+
+pub mod app;
+pub mod camera;
+pub mod gpu;
+pub mod math;
+pub mod output;
+pub mod render;
+pub mod scene;
+pub mod shaders;
+pub mod style;
+pub mod transfer;

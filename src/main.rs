@@ -1,0 +1,191 @@
+//! The `projtex` command line.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::Result;
+use clap::{Parser, Subcommand};
+
+use projtex::app::{self, RenderJob};
+use projtex::camera::Orbit;
+use projtex::render::display_pass::Selection;
+
+#[derive(Parser)]
+#[command(
+    name = "projtex",
+    version,
+    about = "Projective gradient shading of technical 3D models on Vulkan"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render a glTF scene (or the built-in assembly) to a PNG.
+    Render(RenderArgs),
+    /// Print a scene's counts and per-object bounds.
+    Info {
+        /// A .gltf or .glb file; the built-in assembly when left out.
+        scene: Option<PathBuf>,
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+#[derive(clap::Args)]
+struct RenderArgs {
+    /// A .gltf or .glb file; the built-in assembly when left out.
+    scene: Option<PathBuf>,
+    #[arg(long, default_value = "projtex.png")]
+    out: PathBuf,
+    #[arg(long, default_value_t = 1024)]
+    width: u32,
+    #[arg(long, default_value_t = 768)]
+    height: u32,
+    /// A style file (JSON): gradients, transfer functions, enhancement.
+    #[arg(long)]
+    style: Option<PathBuf>,
+    /// Orbit camera: AZIMUTH,ELEVATION[,ZOOM] in degrees (default 35,25,1).
+    #[arg(long, value_parser = Orbit::parse)]
+    camera: Option<Orbit>,
+    /// Turn edge enhancement off.
+    #[arg(long)]
+    no_edges: bool,
+    /// Turn unsharp masking of the depth buffer off.
+    #[arg(long)]
+    no_unsharp: bool,
+    /// Print GPU time per pass.
+    #[arg(long)]
+    timings: bool,
+    /// Print one JSON object with counts, passes and validation on stdout.
+    #[arg(long)]
+    json: bool,
+    /// Run with the Vulkan validation layer (and synchronization validation)
+    /// and count its errors and warnings.
+    #[arg(long)]
+    validate: bool,
+    /// Use the device whose name contains this text.
+    #[arg(long)]
+    device: Option<String>,
+    /// Frames to render; timings are medians over them.
+    #[arg(long, default_value_t = 1)]
+    frames: u32,
+    /// Object ids to highlight, comma-separated; the first is the reference.
+    #[arg(long, value_delimiter = ',')]
+    highlight: Vec<u32>,
+}
+
+fn run() -> Result<ExitCode> {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Info { scene, json } => {
+            let s = app::load_scene(scene.as_deref())?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&app::info_json(&s))?);
+            } else {
+                let st = &s.stats;
+                println!(
+                    "{}: {} objects, {} draws, {} vertices, {} triangles",
+                    s.name,
+                    s.objects.len(),
+                    st.draws,
+                    st.vertices,
+                    st.triangles
+                );
+                for n in &s.notes {
+                    println!("note: {n}");
+                }
+                println!(
+                    "{:>5}  {:<32} {:>6}  {:>34}  {:>34}",
+                    "id", "name", "draws", "aabb size", "obb extents"
+                );
+                for o in &s.objects {
+                    let a = o.aabb.size();
+                    let e = o.obb.half_extents * 2.0;
+                    println!(
+                        "{:>5}  {:<32} {:>6}  {:>10.4} {:>10.4} {:>10.4}  {:>10.4} {:>10.4} {:>10.4}",
+                        o.id,
+                        o.name,
+                        o.draws.len(),
+                        a.x,
+                        a.y,
+                        a.z,
+                        e.x,
+                        e.y,
+                        e.z
+                    );
+                }
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Render(a) => {
+            let selection = Selection {
+                reference: a.highlight.first().copied(),
+                ids: a.highlight.clone(),
+            };
+            let job = RenderJob {
+                scene: a.scene.clone(),
+                style: a.style.clone(),
+                extent: [a.width, a.height],
+                orbit: a.camera.unwrap_or_default(),
+                no_edges: a.no_edges,
+                no_unsharp: a.no_unsharp,
+                validate: a.validate,
+                device: a.device.clone(),
+                frames: a.frames,
+                selection,
+                read_gbuffer: false,
+            };
+            let report = app::render(&job)?;
+            projtex::output::write_png(&a.out, &report.image).map_err(anyhow::Error::msg)?;
+            let (errors, warnings) = report.validation_counts();
+            if a.json {
+                println!("{}", serde_json::to_string_pretty(&report.to_json(&a.out))?);
+            } else {
+                eprintln!(
+                    "wrote {} ({}×{}, {} objects, {} triangles) on {}",
+                    a.out.display(),
+                    a.width,
+                    a.height,
+                    report.scene.objects.len(),
+                    report.scene.stats.triangles,
+                    report.device
+                );
+            }
+            if a.timings {
+                eprintln!("{:<10} {:>10}", "pass", "gpu ms");
+                for p in &report.passes {
+                    eprintln!(
+                        "{:<10} {:>10}",
+                        p.name,
+                        p.gpu_ms.map_or("n/a".into(), |m| format!("{m:.3}"))
+                    );
+                }
+                eprintln!("{:<10} {:>10.3}", "record", report.record_ms);
+                eprintln!("{:<10} {:>10.3}", "frame", report.frame_ms);
+            }
+            if a.validate {
+                if !a.json {
+                    eprintln!("validation: {errors} error(s), {warnings} warning(s)");
+                }
+                if errors > 0 {
+                    return Ok(ExitCode::from(3));
+                }
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
+    match run() {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

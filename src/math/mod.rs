@@ -1,0 +1,9 @@
+//! Pure CPU math: the gradient function, the projector and bounding volumes.
+//!
+//! Everything here has an f64 reference so that GPU results can be checked
+//! against it; where the shader computes in f32, an f32 mirror of the GLSL
+//! sits beside the reference.
+
+pub mod bounds;
+pub mod gradient;
+pub mod projector;

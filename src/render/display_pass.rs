@@ -1,0 +1,213 @@
+//! The display pass (compute): composites intensity, enhancement factor and
+//! selection highlight into the 8-bit output image. The paper draws a
+//! screen-aligned quad; a compute pass writing the image directly does the
+//! same work without a second render pass.
+
+use std::sync::Arc;
+
+use ash::vk;
+
+use crate::gpu::barrier::Access;
+use crate::gpu::commands::CommandContext;
+use crate::gpu::handles::{DescriptorSetLayout, Pipeline, PipelineLayout};
+use crate::gpu::pipeline::{self, Binding, DescriptorSets, DescriptorWrites};
+use crate::gpu::{Buffer, Device, GpuError, Image, ImageDesc};
+use crate::shaders;
+use crate::style::DisplaySettings;
+
+use super::enhance_pass::dispatch_size;
+use super::gpu_types::DisplayPush;
+use super::targets::GBufferTargets;
+
+const C: vk::ShaderStageFlags = vk::ShaderStageFlags::COMPUTE;
+pub const OUTPUT_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
+
+/// Selected objects, as one bit per object id.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Selection {
+    pub ids: Vec<u32>,
+    /// The reference object (lighter highlight), if any.
+    pub reference: Option<u32>,
+}
+
+impl Selection {
+    pub fn is_empty(&self) -> bool {
+        self.ids.is_empty()
+    }
+
+    /// Bit (id & 31) of word (id >> 5) is set for every selected id.
+    pub fn bits(&self, max_id: u32) -> Vec<u32> {
+        let mut words = vec![0u32; (max_id as usize >> 5) + 1];
+        for &id in &self.ids {
+            if id <= max_id {
+                words[id as usize >> 5] |= 1 << (id & 31);
+            }
+        }
+        words
+    }
+}
+
+pub struct DisplayPass {
+    pipeline: Pipeline,
+    layout: PipelineLayout,
+    sets: DescriptorSets,
+    _set_layout: DescriptorSetLayout,
+    pub output: Image,
+    /// The selection bits and their word count; bound at binding 4.
+    _selection: Option<(Buffer, u32)>,
+    push: DisplayPush,
+    device: Arc<Device>,
+}
+
+impl DisplayPass {
+    pub fn new(
+        device: &Arc<Device>,
+        targets: &GBufferTargets,
+        factor: Option<&Image>,
+        settings: &DisplaySettings,
+        sel_in: &Selection,
+        max_id: u32,
+    ) -> Result<Self, GpuError> {
+        let output = Image::new(
+            device,
+            ImageDesc::new_2d(
+                OUTPUT_FORMAT,
+                targets.extent,
+                vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_SRC,
+            ),
+            "display output",
+        )?;
+        let mut bindings = vec![
+            Binding::new(0, vk::DescriptorType::SAMPLED_IMAGE, C),
+            Binding::new(1, vk::DescriptorType::SAMPLED_IMAGE, C),
+            Binding::new(2, vk::DescriptorType::STORAGE_IMAGE, C),
+        ];
+        if factor.is_some() {
+            bindings.push(Binding::new(3, vk::DescriptorType::STORAGE_IMAGE, C));
+        }
+        let selection = if sel_in.is_empty() {
+            None
+        } else {
+            bindings.push(Binding::new(4, vk::DescriptorType::STORAGE_BUFFER, C));
+            let bits = sel_in.bits(max_id);
+            let buf = Buffer::with_data(
+                device,
+                bytemuck::cast_slice(&bits),
+                vk::BufferUsageFlags::STORAGE_BUFFER,
+                "selection bits",
+            )?;
+            Some((buf, bits.len() as u32))
+        };
+        let set_layout = pipeline::set_layout(device, &bindings, "display set layout")?;
+        let layout = pipeline::pipeline_layout(
+            device,
+            &[set_layout.raw],
+            std::mem::size_of::<DisplayPush>() as u32,
+            C,
+            "display pipeline layout",
+        )?;
+        let sets = DescriptorSets::new(device, &[(&set_layout, &bindings)], "display")?;
+        let s = sets.sets[0];
+        let read = vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL;
+        let mut w = DescriptorWrites::default()
+            .image(s, 0, vk::DescriptorType::SAMPLED_IMAGE, targets.intensity.view, read)
+            .image(s, 1, vk::DescriptorType::SAMPLED_IMAGE, targets.id.view, read)
+            .image(
+                s,
+                2,
+                vk::DescriptorType::STORAGE_IMAGE,
+                output.view,
+                vk::ImageLayout::GENERAL,
+            );
+        if let Some(f) = factor {
+            w = w.image(
+                s,
+                3,
+                vk::DescriptorType::STORAGE_IMAGE,
+                f.view,
+                vk::ImageLayout::GENERAL,
+            );
+        }
+        if let Some((b, _)) = &selection {
+            w = w.buffer(s, 4, vk::DescriptorType::STORAGE_BUFFER, b.raw);
+        }
+        w.submit(device);
+        let spirv = match (factor.is_some(), selection.is_some()) {
+            (false, false) => shaders::DISPLAY,
+            (true, false) => shaders::DISPLAY_ENHANCE,
+            (false, true) => shaders::DISPLAY_HIGHLIGHT,
+            (true, true) => shaders::DISPLAY_ENHANCE_HIGHLIGHT,
+        };
+        let pipeline = pipeline::compute_pipeline(device, &layout, spirv, "display pipeline")?;
+        let reference = sel_in.reference.unwrap_or(0);
+        let bg = settings.background.map(|c| c as f32);
+        let hl = settings.highlight.map(|c| c as f32);
+        let push = DisplayPush {
+            background: [bg[0], bg[1], bg[2], 1.0],
+            highlight: [hl[0], hl[1], hl[2], 0.5],
+            info: [
+                targets.extent[0],
+                targets.extent[1],
+                reference,
+                selection.as_ref().map_or(0, |s| s.1),
+            ],
+        };
+        Ok(Self {
+            pipeline,
+            layout,
+            sets,
+            _set_layout: set_layout,
+            output,
+            _selection: selection,
+            push,
+            device: device.clone(),
+        })
+    }
+
+    pub fn set_reference(&mut self, reference: Option<u32>) {
+        self.push.info[2] = reference.unwrap_or(0);
+    }
+
+    /// Records the pass (Algorithm 1, line 13); leaves the output image
+    /// written in GENERAL layout.
+    pub fn record(&self, ctx: &CommandContext) {
+        let d = &self.device;
+        let cmd = ctx.cmd;
+        let [gx, gy] = dispatch_size([self.push.info[0], self.push.info[1]]);
+        ctx.image_barrier(&self.output, Access::Nothing, Access::ComputeStorageWrite);
+        // SAFETY: `cmd` is recording outside a render pass.
+        unsafe {
+            d.raw
+                .cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, self.pipeline.raw);
+            d.raw.cmd_bind_descriptor_sets(
+                cmd,
+                vk::PipelineBindPoint::COMPUTE,
+                self.layout.raw,
+                0,
+                &self.sets.sets,
+                &[],
+            );
+            d.raw
+                .cmd_push_constants(cmd, self.layout.raw, C, 0, bytemuck::bytes_of(&self.push));
+            d.raw.cmd_dispatch(cmd, gx, gy, 1);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn selection_bits() {
+        let s = Selection {
+            ids: vec![1, 31, 32, 70],
+            reference: None,
+        };
+        let b = s.bits(70);
+        assert_eq!(b.len(), 3);
+        assert_eq!(b[0], (1 << 1) | (1 << 31));
+        assert_eq!(b[1], 1);
+        assert_eq!(b[2], 1 << 6);
+    }
+}

@@ -1,0 +1,280 @@
+//! The enhancement pass (compute): edges from object-id, normal and depth
+//! discontinuities, and unsharp masking of the depth buffer with a separable
+//! Gaussian. It exists only when the style turns one of them on; each part
+//! allocates its images only when it is on.
+
+use std::sync::Arc;
+
+use ash::vk;
+
+use crate::gpu::barrier::Access;
+use crate::gpu::commands::CommandContext;
+use crate::gpu::handles::{DescriptorSetLayout, Pipeline, PipelineLayout};
+use crate::gpu::pipeline::{self, Binding, DescriptorSets, DescriptorWrites};
+use crate::gpu::{Device, GpuError, Image, ImageDesc};
+use crate::shaders;
+use crate::style::{EdgeSettings, UnsharpSettings};
+
+use super::gpu_types::{BlurPush, EnhancePush};
+use super::targets::GBufferTargets;
+
+const C: vk::ShaderStageFlags = vk::ShaderStageFlags::COMPUTE;
+const SAMPLED: vk::DescriptorType = vk::DescriptorType::SAMPLED_IMAGE;
+const STORAGE: vk::DescriptorType = vk::DescriptorType::STORAGE_IMAGE;
+const DEPTH_READ: vk::ImageLayout = vk::ImageLayout::DEPTH_STENCIL_READ_ONLY_OPTIMAL;
+const COLOR_READ: vk::ImageLayout = vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL;
+
+/// Depth in the view and scene terms the shaders need.
+#[derive(Clone, Copy, Debug)]
+pub struct DepthFrame {
+    pub near: f32,
+    /// Distance at which background pixels are placed for the blur.
+    pub far: f32,
+    pub inv_scale: f32,
+}
+
+struct Blur {
+    from_depth: Pipeline,
+    from_image: Pipeline,
+    layouts: [PipelineLayout; 2],
+    sets: DescriptorSets,
+    _set_layouts: [DescriptorSetLayout; 2],
+    horizontal: Image,
+    vertical: Image,
+    settings: UnsharpSettings,
+}
+
+pub struct EnhancePass {
+    blur: Option<Blur>,
+    pipeline: Pipeline,
+    layout: PipelineLayout,
+    sets: DescriptorSets,
+    _set_layout: DescriptorSetLayout,
+    pub factor: Image,
+    edges: EdgeSettings,
+    lambda: f32,
+    device: Arc<Device>,
+}
+
+/// Workgroups covering `extent` with 16×16 groups, rounded up.
+pub fn dispatch_size(extent: [u32; 2]) -> [u32; 2] {
+    [extent[0].div_ceil(16), extent[1].div_ceil(16)]
+}
+
+fn storage_image(device: &Arc<Device>, extent: [u32; 2], name: &str) -> Result<Image, GpuError> {
+    Image::new(
+        device,
+        ImageDesc::new_2d(vk::Format::R32_SFLOAT, extent, vk::ImageUsageFlags::STORAGE),
+        name,
+    )
+}
+
+impl EnhancePass {
+    /// `None` when neither edges nor unsharp masking is on: no pipeline, no
+    /// image, no dispatch.
+    pub fn new(
+        device: &Arc<Device>,
+        targets: &GBufferTargets,
+        edges: EdgeSettings,
+        unsharp: UnsharpSettings,
+    ) -> Result<Option<Self>, GpuError> {
+        if !edges.enabled && !unsharp.enabled {
+            return Ok(None);
+        }
+        let extent = targets.extent;
+        let blur = if unsharp.enabled {
+            Some(Blur::new(device, targets, unsharp)?)
+        } else {
+            None
+        };
+        let factor = storage_image(device, extent, "enhance factor")?;
+        let mut bindings = vec![Binding::new(0, SAMPLED, C)];
+        if edges.enabled {
+            bindings.push(Binding::new(1, SAMPLED, C));
+        }
+        bindings.push(Binding::new(2, SAMPLED, C));
+        bindings.push(Binding::new(3, STORAGE, C));
+        if blur.is_some() {
+            bindings.push(Binding::new(4, STORAGE, C));
+        }
+        let set_layout = pipeline::set_layout(device, &bindings, "enhance set layout")?;
+        let layout = pipeline::pipeline_layout(
+            device,
+            &[set_layout.raw],
+            std::mem::size_of::<EnhancePush>() as u32,
+            C,
+            "enhance pipeline layout",
+        )?;
+        let sets = DescriptorSets::new(device, &[(&set_layout, &bindings)], "enhance")?;
+        let s = sets.sets[0];
+        let mut w = DescriptorWrites::default()
+            .image(s, 0, SAMPLED, targets.id.view, COLOR_READ)
+            .image(s, 2, SAMPLED, targets.depth.view, DEPTH_READ)
+            .image(s, 3, STORAGE, factor.view, vk::ImageLayout::GENERAL);
+        if edges.enabled {
+            let normal = targets.normal.as_ref().expect("edges need the normal target");
+            w = w.image(s, 1, SAMPLED, normal.view, COLOR_READ);
+        }
+        if let Some(b) = &blur {
+            w = w.image(s, 4, STORAGE, b.vertical.view, vk::ImageLayout::GENERAL);
+        }
+        w.submit(device);
+        let spirv = match (edges.enabled, unsharp.enabled) {
+            (true, false) => shaders::ENHANCE_EDGES,
+            (false, true) => shaders::ENHANCE_UNSHARP,
+            _ => shaders::ENHANCE_EDGES_UNSHARP,
+        };
+        let pipeline = pipeline::compute_pipeline(device, &layout, spirv, "enhance pipeline")?;
+        Ok(Some(Self {
+            blur,
+            pipeline,
+            layout,
+            sets,
+            _set_layout: set_layout,
+            factor,
+            edges,
+            lambda: unsharp.lambda as f32,
+            device: device.clone(),
+        }))
+    }
+
+    pub fn images(&self) -> Vec<&Image> {
+        let mut v = vec![&self.factor];
+        if let Some(b) = &self.blur {
+            v.push(&b.horizontal);
+            v.push(&b.vertical);
+        }
+        v
+    }
+
+    /// Records the pass (Algorithm 1, line 12); leaves `factor` readable by
+    /// the display pass.
+    pub fn record(&self, ctx: &CommandContext, extent: [u32; 2], depth: DepthFrame) {
+        let d = &self.device;
+        let cmd = ctx.cmd;
+        let [gx, gy] = dispatch_size(extent);
+        if let Some(b) = &self.blur {
+            b.record(ctx, extent, depth);
+        }
+        ctx.image_barrier(&self.factor, Access::Nothing, Access::ComputeStorageWrite);
+        let push = EnhancePush {
+            size: [extent[0] as i32, extent[1] as i32],
+            normal_threshold: self.edges.normal_threshold as f32,
+            depth_threshold: self.edges.depth_threshold as f32,
+            strength: self.edges.strength as f32,
+            lambda: self.lambda,
+            near: depth.near,
+            far: depth.far,
+            inv_scale: depth.inv_scale,
+            id_edges: self.edges.object_id as u32,
+        };
+        // SAFETY: `cmd` is recording outside a render pass; the bound
+        // objects live as long as the pass.
+        unsafe {
+            d.raw
+                .cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, self.pipeline.raw);
+            d.raw.cmd_bind_descriptor_sets(
+                cmd,
+                vk::PipelineBindPoint::COMPUTE,
+                self.layout.raw,
+                0,
+                &self.sets.sets,
+                &[],
+            );
+            d.raw
+                .cmd_push_constants(cmd, self.layout.raw, C, 0, bytemuck::bytes_of(&push));
+            d.raw.cmd_dispatch(cmd, gx, gy, 1);
+        }
+        ctx.image_barrier(&self.factor, Access::ComputeStorageWrite, Access::ComputeStorageRead);
+    }
+}
+
+impl Blur {
+    fn new(device: &Arc<Device>, targets: &GBufferTargets, settings: UnsharpSettings) -> Result<Self, GpuError> {
+        let horizontal = storage_image(device, targets.extent, "enhance blur horizontal")?;
+        let vertical = storage_image(device, targets.extent, "enhance blur vertical")?;
+        let b_depth = [Binding::new(0, SAMPLED, C), Binding::new(1, STORAGE, C)];
+        let b_image = [Binding::new(0, STORAGE, C), Binding::new(1, STORAGE, C)];
+        let l_depth = pipeline::set_layout(device, &b_depth, "blur from depth set layout")?;
+        let l_image = pipeline::set_layout(device, &b_image, "blur image set layout")?;
+        let push = std::mem::size_of::<BlurPush>() as u32;
+        let layouts = [
+            pipeline::pipeline_layout(device, &[l_depth.raw], push, C, "blur from depth pipeline layout")?,
+            pipeline::pipeline_layout(device, &[l_image.raw], push, C, "blur image pipeline layout")?,
+        ];
+        let sets = DescriptorSets::new(device, &[(&l_depth, &b_depth), (&l_image, &b_image)], "blur")?;
+        let g = vk::ImageLayout::GENERAL;
+        DescriptorWrites::default()
+            .image(sets.sets[0], 0, SAMPLED, targets.depth.view, DEPTH_READ)
+            .image(sets.sets[0], 1, STORAGE, horizontal.view, g)
+            .image(sets.sets[1], 0, STORAGE, horizontal.view, g)
+            .image(sets.sets[1], 1, STORAGE, vertical.view, g)
+            .submit(device);
+        Ok(Self {
+            from_depth: pipeline::compute_pipeline(
+                device,
+                &layouts[0],
+                shaders::BLUR_FROM_DEPTH,
+                "blur from depth pipeline",
+            )?,
+            from_image: pipeline::compute_pipeline(device, &layouts[1], shaders::BLUR_IMAGE, "blur image pipeline")?,
+            layouts,
+            sets,
+            _set_layouts: [l_depth, l_image],
+            horizontal,
+            vertical,
+            settings,
+        })
+    }
+
+    fn record(&self, ctx: &CommandContext, extent: [u32; 2], depth: DepthFrame) {
+        let d = &ctx.device().raw;
+        let cmd = ctx.cmd;
+        let [gx, gy] = dispatch_size(extent);
+        let sigma = self.settings.sigma as f32;
+        let mut push = BlurPush {
+            size: [extent[0] as i32, extent[1] as i32],
+            axis: [1, 0],
+            sigma,
+            radius: (3.0 * sigma).ceil() as i32,
+            near: depth.near,
+            far: depth.far,
+            inv_scale: depth.inv_scale,
+        };
+        let passes = [
+            (&self.from_depth, &self.layouts[0], 0usize, &self.horizontal, [1, 0]),
+            (&self.from_image, &self.layouts[1], 1usize, &self.vertical, [0, 1]),
+        ];
+        for (pipe, layout, set, dst, axis) in passes {
+            push.axis = axis;
+            ctx.image_barrier(dst, Access::Nothing, Access::ComputeStorageWrite);
+            // SAFETY: `cmd` is recording outside a render pass.
+            unsafe {
+                d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, pipe.raw);
+                d.cmd_bind_descriptor_sets(
+                    cmd,
+                    vk::PipelineBindPoint::COMPUTE,
+                    layout.raw,
+                    0,
+                    &self.sets.sets[set..=set],
+                    &[],
+                );
+                d.cmd_push_constants(cmd, layout.raw, C, 0, bytemuck::bytes_of(&push));
+                d.cmd_dispatch(cmd, gx, gy, 1);
+            }
+            ctx.image_barrier(dst, Access::ComputeStorageWrite, Access::ComputeStorageRead);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dispatch_rounds_up() {
+        assert_eq!(dispatch_size([16, 16]), [1, 1]);
+        assert_eq!(dispatch_size([17, 1]), [2, 1]);
+        assert_eq!(dispatch_size([1600, 1200]), [100, 75]);
+    }
+}

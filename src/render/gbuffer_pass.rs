@@ -1,0 +1,376 @@
+//! The G-buffer pass: one render pass with multiple render targets; per
+//! object, push constants with M_id and the gradient, then its draws.
+
+use std::sync::Arc;
+
+use ash::vk;
+
+use crate::gpu::handles::{DescriptorSetLayout, Framebuffer, Pipeline, PipelineLayout, RenderPass};
+use crate::gpu::pipeline::{self, Binding, DescriptorSets, DescriptorWrites};
+use crate::gpu::{Buffer, Device, GpuError, VkResultExt};
+use crate::scene::Scene;
+use crate::shaders;
+
+use super::geometry::Geometry;
+use super::gpu_types::ObjectPush;
+use super::targets::{GBufferTargets, DEPTH_FORMAT, ID_FORMAT, INTENSITY_FORMAT, NORMAL_FORMAT};
+use super::transfer_array::TransferArray;
+
+pub struct GBufferPass {
+    pub render_pass: RenderPass,
+    framebuffer: Framebuffer,
+    pipeline: Pipeline,
+    layout: PipelineLayout,
+    sets: DescriptorSets,
+    _set_layout: DescriptorSetLayout,
+    color_count: usize,
+    device: Arc<Device>,
+}
+
+const PUSH_STAGES: vk::ShaderStageFlags =
+    vk::ShaderStageFlags::from_raw(vk::ShaderStageFlags::VERTEX.as_raw() | vk::ShaderStageFlags::FRAGMENT.as_raw());
+
+impl GBufferPass {
+    pub fn new(
+        device: &Arc<Device>,
+        targets: &GBufferTargets,
+        camera: &Buffer,
+        transfer: Option<&TransferArray>,
+    ) -> Result<Self, GpuError> {
+        let normals = targets.normal.is_some();
+        let render_pass = create_render_pass(device, normals)?;
+        let mut views: Vec<vk::ImageView> = targets.colors().iter().map(|i| i.view).collect();
+        views.push(targets.depth.view);
+        let fb_info = vk::FramebufferCreateInfo::default()
+            .render_pass(render_pass.raw)
+            .attachments(&views)
+            .width(targets.extent[0])
+            .height(targets.extent[1])
+            .layers(1);
+        // SAFETY: views and render pass are alive and compatible.
+        let fb = unsafe { device.raw.create_framebuffer(&fb_info, None) }.call("vkCreateFramebuffer")?;
+        let framebuffer = Framebuffer::from_raw(device, fb, "gbuffer framebuffer");
+
+        let mut bindings = vec![Binding::new(0, vk::DescriptorType::UNIFORM_BUFFER, PUSH_STAGES)];
+        if transfer.is_some() {
+            bindings.push(Binding::new(
+                1,
+                vk::DescriptorType::SAMPLED_IMAGE,
+                vk::ShaderStageFlags::FRAGMENT,
+            ));
+            bindings.push(Binding::new(
+                2,
+                vk::DescriptorType::SAMPLER,
+                vk::ShaderStageFlags::FRAGMENT,
+            ));
+        }
+        let set_layout = pipeline::set_layout(device, &bindings, "gbuffer set layout")?;
+        let layout = pipeline::pipeline_layout(
+            device,
+            &[set_layout.raw],
+            std::mem::size_of::<ObjectPush>() as u32,
+            PUSH_STAGES,
+            "gbuffer pipeline layout",
+        )?;
+        let sets = DescriptorSets::new(device, &[(&set_layout, &bindings)], "gbuffer")?;
+        let set = sets.sets[0];
+        let mut writes = DescriptorWrites::default().buffer(set, 0, vk::DescriptorType::UNIFORM_BUFFER, camera.raw);
+        if let Some(t) = transfer {
+            writes = writes
+                .image(
+                    set,
+                    1,
+                    vk::DescriptorType::SAMPLED_IMAGE,
+                    t.image.view,
+                    vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+                )
+                .sampler(set, 2, t.sampler.raw);
+        }
+        writes.submit(device);
+        let frag = match (transfer.is_some(), normals) {
+            (false, false) => shaders::GBUFFER_FRAG,
+            (true, false) => shaders::GBUFFER_FRAG_TRANSFER,
+            (false, true) => shaders::GBUFFER_FRAG_NORMALS,
+            (true, true) => shaders::GBUFFER_FRAG_TRANSFER_NORMALS,
+        };
+        let color_count = targets.colors().len();
+        let pipeline = create_pipeline(device, &render_pass, &layout, frag, color_count, targets.extent)?;
+        Ok(Self {
+            render_pass,
+            framebuffer,
+            pipeline,
+            layout,
+            sets,
+            _set_layout: set_layout,
+            color_count,
+            device: device.clone(),
+        })
+    }
+
+    /// Records the pass (Algorithm 1, lines 1–11). With `label_objects`,
+    /// each object's draws get a debug label with its name.
+    pub fn record(
+        &self,
+        cmd: vk::CommandBuffer,
+        extent: [u32; 2],
+        scene: &Scene,
+        geometry: &Geometry,
+        pushes: &[ObjectPush],
+        label_objects: bool,
+    ) {
+        let d = &self.device;
+        let mut clears = vec![vk::ClearValue {
+            color: vk::ClearColorValue { float32: [0.0; 4] },
+        }];
+        if self.color_count == 3 {
+            clears.push(vk::ClearValue {
+                color: vk::ClearColorValue { float32: [0.0; 4] },
+            });
+        }
+        clears.push(vk::ClearValue {
+            color: vk::ClearColorValue { uint32: [0; 4] },
+        });
+        // Reverse-Z: the far end is 0.
+        clears.push(vk::ClearValue {
+            depth_stencil: vk::ClearDepthStencilValue { depth: 0.0, stencil: 0 },
+        });
+        let begin = vk::RenderPassBeginInfo::default()
+            .render_pass(self.render_pass.raw)
+            .framebuffer(self.framebuffer.raw)
+            .render_area(vk::Rect2D {
+                offset: vk::Offset2D::default(),
+                extent: vk::Extent2D {
+                    width: extent[0],
+                    height: extent[1],
+                },
+            })
+            .clear_values(&clears);
+        // SAFETY: `cmd` is recording outside a render pass; every bound
+        // object outlives the submission (the renderer owns them all).
+        unsafe {
+            d.raw.cmd_begin_render_pass(cmd, &begin, vk::SubpassContents::INLINE);
+            d.raw
+                .cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipeline.raw);
+            d.raw.cmd_bind_descriptor_sets(
+                cmd,
+                vk::PipelineBindPoint::GRAPHICS,
+                self.layout.raw,
+                0,
+                &self.sets.sets,
+                &[],
+            );
+            d.raw
+                .cmd_bind_vertex_buffers(cmd, 0, &[geometry.positions.raw, geometry.normals.raw], &[0, 0]);
+            d.raw
+                .cmd_bind_index_buffer(cmd, geometry.indices.raw, 0, vk::IndexType::UINT32);
+        }
+        for (obj, push) in scene.objects.iter().zip(pushes) {
+            if label_objects {
+                d.begin_label(cmd, &obj.name);
+            }
+            // SAFETY: as above; the push range matches the pipeline layout.
+            unsafe {
+                d.raw
+                    .cmd_push_constants(cmd, self.layout.raw, PUSH_STAGES, 0, bytemuck::bytes_of(push));
+                for draw in &obj.draws {
+                    d.raw.cmd_draw_indexed(cmd, draw.index_count, 1, draw.first_index, 0, 0);
+                }
+            }
+            if label_objects {
+                d.end_label(cmd);
+            }
+        }
+        // SAFETY: matches the begin above.
+        unsafe { d.raw.cmd_end_render_pass(cmd) };
+    }
+}
+
+fn create_render_pass(device: &Arc<Device>, normals: bool) -> Result<RenderPass, GpuError> {
+    let color = |format| {
+        vk::AttachmentDescription::default()
+            .format(format)
+            .samples(vk::SampleCountFlags::TYPE_1)
+            .load_op(vk::AttachmentLoadOp::CLEAR)
+            .store_op(vk::AttachmentStoreOp::STORE)
+            .initial_layout(vk::ImageLayout::UNDEFINED)
+            .final_layout(vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL)
+    };
+    let mut attachments = vec![color(INTENSITY_FORMAT)];
+    if normals {
+        attachments.push(color(NORMAL_FORMAT));
+    }
+    attachments.push(color(ID_FORMAT));
+    attachments.push(
+        vk::AttachmentDescription::default()
+            .format(DEPTH_FORMAT)
+            .samples(vk::SampleCountFlags::TYPE_1)
+            .load_op(vk::AttachmentLoadOp::CLEAR)
+            .store_op(vk::AttachmentStoreOp::STORE)
+            .stencil_load_op(vk::AttachmentLoadOp::DONT_CARE)
+            .stencil_store_op(vk::AttachmentStoreOp::DONT_CARE)
+            .initial_layout(vk::ImageLayout::UNDEFINED)
+            .final_layout(vk::ImageLayout::DEPTH_STENCIL_READ_ONLY_OPTIMAL),
+    );
+    let n_color = attachments.len() - 1;
+    let color_refs: Vec<_> = (0..n_color)
+        .map(|k| vk::AttachmentReference {
+            attachment: k as u32,
+            layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+        })
+        .collect();
+    let depth_ref = vk::AttachmentReference {
+        attachment: n_color as u32,
+        layout: vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
+    };
+    let subpass = [vk::SubpassDescription::default()
+        .pipeline_bind_point(vk::PipelineBindPoint::GRAPHICS)
+        .color_attachments(&color_refs)
+        .depth_stencil_attachment(&depth_ref)];
+    let attachment_stages = vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT
+        | vk::PipelineStageFlags::EARLY_FRAGMENT_TESTS
+        | vk::PipelineStageFlags::LATE_FRAGMENT_TESTS;
+    let attachment_writes = vk::AccessFlags::COLOR_ATTACHMENT_WRITE | vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_WRITE;
+    let readers = vk::PipelineStageFlags::COMPUTE_SHADER | vk::PipelineStageFlags::TRANSFER;
+    let dependencies = [
+        // The previous frame's compute and copy reads finish before the
+        // clears overwrite the targets.
+        vk::SubpassDependency::default()
+            .src_subpass(vk::SUBPASS_EXTERNAL)
+            .dst_subpass(0)
+            .src_stage_mask(readers)
+            .dst_stage_mask(attachment_stages)
+            .src_access_mask(vk::AccessFlags::empty())
+            .dst_access_mask(
+                attachment_writes
+                    | vk::AccessFlags::COLOR_ATTACHMENT_READ
+                    | vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_READ,
+            ),
+        // The enhancement and display passes (compute) and read-back copies
+        // see every attachment write.
+        vk::SubpassDependency::default()
+            .src_subpass(0)
+            .dst_subpass(vk::SUBPASS_EXTERNAL)
+            .src_stage_mask(attachment_stages)
+            .dst_stage_mask(readers)
+            .src_access_mask(attachment_writes)
+            .dst_access_mask(vk::AccessFlags::SHADER_READ | vk::AccessFlags::TRANSFER_READ),
+    ];
+    let info = vk::RenderPassCreateInfo::default()
+        .attachments(&attachments)
+        .subpasses(&subpass)
+        .dependencies(&dependencies);
+    // SAFETY: valid create info; owned right away.
+    let raw = unsafe { device.raw.create_render_pass(&info, None) }.call("vkCreateRenderPass")?;
+    Ok(RenderPass::from_raw(device, raw, "gbuffer render pass"))
+}
+
+fn create_pipeline(
+    device: &Arc<Device>,
+    render_pass: &RenderPass,
+    layout: &PipelineLayout,
+    frag_spirv: &[u8],
+    color_count: usize,
+    extent: [u32; 2],
+) -> Result<Pipeline, GpuError> {
+    let vert = pipeline::shader_module(device, shaders::GBUFFER_VERT, "gbuffer vertex shader")?;
+    let frag = pipeline::shader_module(device, frag_spirv, "gbuffer fragment shader")?;
+    let stages = [
+        vk::PipelineShaderStageCreateInfo::default()
+            .stage(vk::ShaderStageFlags::VERTEX)
+            .module(vert.raw)
+            .name(c"main"),
+        vk::PipelineShaderStageCreateInfo::default()
+            .stage(vk::ShaderStageFlags::FRAGMENT)
+            .module(frag.raw)
+            .name(c"main"),
+    ];
+    let vbind = [
+        vk::VertexInputBindingDescription {
+            binding: 0,
+            stride: 12,
+            input_rate: vk::VertexInputRate::VERTEX,
+        },
+        vk::VertexInputBindingDescription {
+            binding: 1,
+            stride: 12,
+            input_rate: vk::VertexInputRate::VERTEX,
+        },
+    ];
+    let vattr = [
+        vk::VertexInputAttributeDescription {
+            location: 0,
+            binding: 0,
+            format: vk::Format::R32G32B32_SFLOAT,
+            offset: 0,
+        },
+        vk::VertexInputAttributeDescription {
+            location: 1,
+            binding: 1,
+            format: vk::Format::R32G32B32_SFLOAT,
+            offset: 0,
+        },
+    ];
+    let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
+        .vertex_binding_descriptions(&vbind)
+        .vertex_attribute_descriptions(&vattr);
+    let assembly = vk::PipelineInputAssemblyStateCreateInfo::default().topology(vk::PrimitiveTopology::TRIANGLE_LIST);
+    let viewports = [vk::Viewport {
+        x: 0.0,
+        y: 0.0,
+        width: extent[0] as f32,
+        height: extent[1] as f32,
+        min_depth: 0.0,
+        max_depth: 1.0,
+    }];
+    let scissors = [vk::Rect2D {
+        offset: vk::Offset2D::default(),
+        extent: vk::Extent2D {
+            width: extent[0],
+            height: extent[1],
+        },
+    }];
+    let viewport = vk::PipelineViewportStateCreateInfo::default()
+        .viewports(&viewports)
+        .scissors(&scissors);
+    // CAD exports have inconsistent winding: no culling.
+    let raster = vk::PipelineRasterizationStateCreateInfo::default()
+        .polygon_mode(vk::PolygonMode::FILL)
+        .cull_mode(vk::CullModeFlags::NONE)
+        .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
+        .line_width(1.0);
+    let multisample =
+        vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(vk::SampleCountFlags::TYPE_1);
+    let depth = vk::PipelineDepthStencilStateCreateInfo::default()
+        .depth_test_enable(true)
+        .depth_write_enable(true)
+        .depth_compare_op(vk::CompareOp::GREATER);
+    let blend_attachments: Vec<_> = (0..color_count)
+        .map(|_| {
+            vk::PipelineColorBlendAttachmentState::default()
+                .blend_enable(false)
+                .color_write_mask(vk::ColorComponentFlags::RGBA)
+        })
+        .collect();
+    let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
+    let info = [vk::GraphicsPipelineCreateInfo::default()
+        .stages(&stages)
+        .vertex_input_state(&vertex_input)
+        .input_assembly_state(&assembly)
+        .viewport_state(&viewport)
+        .rasterization_state(&raster)
+        .multisample_state(&multisample)
+        .depth_stencil_state(&depth)
+        .color_blend_state(&blend)
+        .layout(layout.raw)
+        .render_pass(render_pass.raw)
+        .subpass(0)];
+    // SAFETY: every referenced state lives until the call returns.
+    let raw = unsafe {
+        device
+            .raw
+            .create_graphics_pipelines(vk::PipelineCache::null(), &info, None)
+    }
+    .map_err(|(_, r)| r)
+    .call("vkCreateGraphicsPipelines")?[0];
+    Ok(Pipeline::from_raw(device, raw, "gbuffer pipeline"))
+}

@@ -1,0 +1,77 @@
+//! The scene's vertex and index buffers, uploaded once through staging.
+
+use std::sync::Arc;
+
+use ash::vk;
+
+use crate::gpu::barrier::Access;
+use crate::gpu::commands::CommandContext;
+use crate::gpu::{Buffer, BufferDesc, Device, GpuError};
+use crate::scene::Scene;
+
+pub struct Geometry {
+    pub positions: Buffer,
+    pub normals: Buffer,
+    pub indices: Buffer,
+}
+
+impl Geometry {
+    pub fn upload(device: &Arc<Device>, ctx: &CommandContext, scene: &Scene) -> Result<Self, GpuError> {
+        let v = vk::BufferUsageFlags::VERTEX_BUFFER;
+        let parts: [(&[u8], vk::BufferUsageFlags, &str); 3] = [
+            (bytemuck::cast_slice(&scene.positions), v, "vertex positions"),
+            (bytemuck::cast_slice(&scene.normals), v, "vertex normals"),
+            (
+                bytemuck::cast_slice(&scene.indices),
+                vk::BufferUsageFlags::INDEX_BUFFER,
+                "indices",
+            ),
+        ];
+        let mut staging = Vec::new();
+        let mut gpu = Vec::new();
+        ctx.begin()?;
+        for (bytes, usage, name) in parts {
+            let s = Buffer::with_data(
+                device,
+                bytes,
+                vk::BufferUsageFlags::TRANSFER_SRC,
+                &format!("{name} staging"),
+            )?;
+            let g = Buffer::new(
+                device,
+                BufferDesc::new_gpu_only(bytes.len() as u64, usage | vk::BufferUsageFlags::TRANSFER_DST),
+                name,
+            )?;
+            let region = [vk::BufferCopy::default().size(bytes.len().max(4) as u64)];
+            // SAFETY: both buffers are alive until the wait below; sizes match.
+            unsafe { device.raw.cmd_copy_buffer(ctx.cmd, s.raw, g.raw, &region) };
+            staging.push(s);
+            gpu.push(g);
+        }
+        // Vertex input reads come after the copies.
+        let b = [vk::MemoryBarrier::default()
+            .src_access_mask(Access::TransferWrite.access())
+            .dst_access_mask(vk::AccessFlags::VERTEX_ATTRIBUTE_READ | vk::AccessFlags::INDEX_READ)];
+        // SAFETY: `ctx.cmd` is recording.
+        unsafe {
+            device.raw.cmd_pipeline_barrier(
+                ctx.cmd,
+                vk::PipelineStageFlags::TRANSFER,
+                vk::PipelineStageFlags::VERTEX_INPUT,
+                vk::DependencyFlags::empty(),
+                &b,
+                &[],
+                &[],
+            )
+        };
+        ctx.submit_and_wait()?;
+        drop(staging);
+        let mut it = gpu.into_iter();
+        let (positions, normals, indices) = (it.next().unwrap(), it.next().unwrap(), it.next().unwrap());
+        Ok(Self {
+            positions,
+            normals,
+            indices,
+        })
+    }
+}

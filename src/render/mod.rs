@@ -1,0 +1,14 @@
+//! The frame of the paper's Algorithm 1: G-buffer pass, enhancement pass,
+//! display pass, each in its own file, tied together by `renderer.rs`.
+
+pub mod display_pass;
+pub mod enhance_pass;
+pub mod gbuffer_pass;
+pub mod geometry;
+pub mod gpu_types;
+pub mod half;
+pub mod renderer;
+pub mod targets;
+pub mod transfer_array;
+
+pub use renderer::{FrameOutput, FrameRequest, PassTiming, RenderSettings, Renderer};

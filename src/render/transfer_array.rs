@@ -1,0 +1,129 @@
+//! One texture array holding every transfer function that needs a texture,
+//! one layer each. Uploaded once; editing a curve re-uploads its layer only.
+
+use std::sync::Arc;
+
+use ash::vk;
+
+use crate::gpu::barrier::Access;
+use crate::gpu::commands::CommandContext;
+use crate::gpu::handles::Sampler;
+use crate::gpu::{Buffer, BufferDesc, Device, GpuError, Image, ImageDesc, VkResultExt};
+use crate::transfer::TransferFn;
+
+use super::targets::check_format;
+
+pub const FORMAT: vk::Format = vk::Format::R32_SFLOAT;
+
+pub struct TransferArray {
+    pub image: Image,
+    pub sampler: Sampler,
+    pub texels: u32,
+    pub layers: u32,
+    /// Bytes copied to the image so far: lets tests check that an edit
+    /// uploads one layer and nothing else.
+    pub bytes_uploaded: u64,
+    staging: Buffer,
+    device: Arc<Device>,
+}
+
+impl TransferArray {
+    /// Bakes and uploads `functions` (each must need a texture).
+    pub fn new(
+        device: &Arc<Device>,
+        ctx: &CommandContext,
+        functions: &[&TransferFn],
+        texels: u32,
+    ) -> Result<Self, GpuError> {
+        // Linear filtering of R32_SFLOAT is optional in Vulkan; lavapipe and
+        // desktop GPUs have it, and the check makes the failure explicit.
+        check_format(device, FORMAT, vk::FormatFeatureFlags::SAMPLED_IMAGE_FILTER_LINEAR)?;
+        let layers = functions.len() as u32;
+        let image = Image::new(
+            device,
+            ImageDesc::new_2d_array(
+                FORMAT,
+                [texels, 1],
+                layers,
+                vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST,
+            ),
+            "transfer function array",
+        )?;
+        let info = vk::SamplerCreateInfo::default()
+            .mag_filter(vk::Filter::LINEAR)
+            .min_filter(vk::Filter::LINEAR)
+            .mipmap_mode(vk::SamplerMipmapMode::NEAREST)
+            .address_mode_u(vk::SamplerAddressMode::CLAMP_TO_EDGE)
+            .address_mode_v(vk::SamplerAddressMode::CLAMP_TO_EDGE)
+            .address_mode_w(vk::SamplerAddressMode::CLAMP_TO_EDGE)
+            .max_lod(0.0);
+        // SAFETY: valid create info; owned right away.
+        let sampler = unsafe { device.raw.create_sampler(&info, None) }.call("vkCreateSampler")?;
+        let sampler = Sampler::from_raw(device, sampler, "transfer function sampler");
+        let staging = Buffer::new(
+            device,
+            BufferDesc::new_upload(texels as u64 * layers as u64 * 4, vk::BufferUsageFlags::TRANSFER_SRC),
+            "transfer function staging",
+        )?;
+        let mut array = Self {
+            image,
+            sampler,
+            texels,
+            layers,
+            bytes_uploaded: 0,
+            staging,
+            device: device.clone(),
+        };
+        for (k, f) in functions.iter().enumerate() {
+            array.stage_layer(k as u32, f);
+        }
+        array.upload(ctx, 0..layers, Access::Nothing)?;
+        Ok(array)
+    }
+
+    fn stage_layer(&mut self, layer: u32, f: &TransferFn) {
+        let data = f.bake(self.texels);
+        self.staging
+            .write((layer * self.texels * 4) as usize, bytemuck::cast_slice(&data));
+    }
+
+    /// Re-bakes one layer and uploads that layer alone.
+    pub fn update_layer(&mut self, ctx: &CommandContext, layer: u32, f: &TransferFn) -> Result<(), GpuError> {
+        assert!(layer < self.layers, "layer {layer} out of range");
+        self.stage_layer(layer, f);
+        self.upload(ctx, layer..layer + 1, Access::FragmentSampled)
+    }
+
+    fn upload(&mut self, ctx: &CommandContext, layers: std::ops::Range<u32>, before: Access) -> Result<(), GpuError> {
+        ctx.begin()?;
+        ctx.image_barrier(&self.image, before, Access::TransferWrite);
+        let region = [vk::BufferImageCopy::default()
+            .buffer_offset((layers.start * self.texels * 4) as u64)
+            .image_subresource(
+                vk::ImageSubresourceLayers::default()
+                    .aspect_mask(vk::ImageAspectFlags::COLOR)
+                    .base_array_layer(layers.start)
+                    .layer_count(layers.len() as u32),
+            )
+            .image_extent(vk::Extent3D {
+                width: self.texels,
+                height: 1,
+                depth: 1,
+            })];
+        // SAFETY: the image is in TRANSFER_DST layout; the region lies inside
+        // both the staging buffer and the image.
+        unsafe {
+            self.device.raw.cmd_copy_buffer_to_image(
+                ctx.cmd,
+                self.staging.raw,
+                self.image.raw,
+                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                &region,
+            )
+        };
+        ctx.image_barrier(&self.image, Access::TransferWrite, Access::FragmentSampled);
+        ctx.submit_and_wait()?;
+        self.bytes_uploaded += layers.len() as u64 * self.texels as u64 * 4;
+        Ok(())
+    }
+}

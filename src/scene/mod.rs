@@ -1,0 +1,88 @@
+//! Scenes: objects (mesh-carrying node instances) with geometry rebased on
+//! the scene centre, their bounds and their default projectors.
+
+pub mod builder;
+pub mod default_scene;
+pub mod gltf_loader;
+pub mod shapes;
+
+use glam::DVec3;
+
+use crate::math::bounds::{Aabb, Obb};
+
+pub use builder::SceneBuilder;
+
+/// One draw call: a range of the scene's index buffer (indices are absolute).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Draw {
+    pub first_index: u32,
+    pub index_count: u32,
+}
+
+/// One drawable part with its own feature set.
+#[derive(Clone, Debug)]
+pub struct Object {
+    /// 1-based: 0 is the background in the object-id attachment.
+    pub id: u32,
+    pub name: String,
+    /// Index of the glTF node this instance comes from, if any.
+    pub node: Option<usize>,
+    pub draws: Vec<Draw>,
+    /// Range of the scene's vertex arrays that belongs to this object.
+    pub first_vertex: u32,
+    pub vertex_count: u32,
+    /// Bounds in world coordinates (f64, not rebased).
+    pub aabb: Aabb,
+    pub obb: Obb,
+}
+
+/// Counts reported by `info` and `render --json`, in the terms of the
+/// models' README: source vertices and triangles summed over instances.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct SceneStats {
+    pub vertices: u64,
+    pub triangles: u64,
+    pub draws: u64,
+    /// Primitives skipped because their mode is not triangles (points, lines).
+    pub skipped_primitives: u64,
+}
+
+#[derive(Clone, Debug)]
+pub struct Scene {
+    pub name: String,
+    /// Centre of the scene's bounds in world coordinates, computed in f64.
+    /// Positions below are stored relative to it.
+    pub centre: DVec3,
+    pub aabb: Aabb,
+    /// The scene's up axis (glTF: +Y; the built-in assembly: +Z).
+    pub up: DVec3,
+    pub positions: Vec<[f32; 3]>,
+    pub normals: Vec<[f32; 3]>,
+    pub indices: Vec<u32>,
+    pub objects: Vec<Object>,
+    pub stats: SceneStats,
+    /// Notes for the user: accepted extensions, skipped primitives.
+    pub notes: Vec<String>,
+}
+
+impl Scene {
+    /// World-space (f64) position of a vertex.
+    pub fn world_position(&self, vertex: u32) -> DVec3 {
+        let p = self.positions[vertex as usize];
+        self.centre + DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64)
+    }
+
+    /// World-space positions of an object's vertices.
+    pub fn object_points(&self, obj: &Object) -> impl Iterator<Item = DVec3> + Clone + '_ {
+        (obj.first_vertex..obj.first_vertex + obj.vertex_count).map(|v| self.world_position(v))
+    }
+
+    pub fn object_by_name(&self, name: &str) -> Option<&Object> {
+        self.objects.iter().find(|o| o.name == name)
+    }
+
+    /// Radius of the bounding sphere of the scene's AABB.
+    pub fn radius(&self) -> f64 {
+        (self.aabb.size().length() * 0.5).max(1e-30)
+    }
+}

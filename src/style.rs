@@ -1,0 +1,675 @@
+//! Style files (JSON): global defaults, per-object overrides selected by node
+//! name or object index, and the settings of the enhancement and display
+//! passes. Every error names the file and the key's path in it.
+//!
+//! ```json
+//! {
+//!   "defaults": {
+//!     "gradient": { "q": 6, "f": 0.6, "p": 1.0, "levels": [0.25, 1.0] },
+//!     "transfer": "none",
+//!     "projector": { "direction": "oobb", "symmetric": false, "scale": 1.0 }
+//!   },
+//!   "objects": [
+//!     { "name": "gear_large", "transfer": { "curve": [[0, 0.2], [1, 1]] } },
+//!     { "index": 3, "projector": { "direction": [0, 0, 1] } }
+//!   ],
+//!   "enhance": {
+//!     "edges": { "enabled": true, "object_id": true, "normal_threshold": 0.35,
+//!                "depth_threshold": 0.02, "strength": 0.9 },
+//!     "unsharp": { "enabled": true, "sigma": 3.0, "lambda": 6.0 }
+//!   },
+//!   "display": { "background": [1, 1, 1], "highlight": [1.0, 0.55, 0.1] },
+//!   "transfer_texels": 128
+//! }
+//! ```
+
+use std::path::{Path, PathBuf};
+
+use glam::DVec3;
+use serde_json::Value;
+
+use crate::math::gradient::GradientParams;
+use crate::math::projector::{extent_along, Projector};
+use crate::scene::{Object, Scene};
+use crate::transfer::{check_curve, Interpolation, TransferFn, DEFAULT_TEXELS};
+
+/// A style error: the file, the key's path in it, and what is wrong.
+#[derive(Debug, thiserror::Error, PartialEq)]
+#[error("{file}: {path}: {message}")]
+pub struct StyleError {
+    pub file: String,
+    pub path: String,
+    pub message: String,
+}
+
+/// Where an object's default gradient direction comes from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum DirectionSource {
+    /// The longest axis of the oriented bounding box (the paper's default).
+    Oobb,
+    /// The longest axis of the axis-aligned bounding box.
+    Aabb,
+    /// An explicit world-space direction.
+    Fixed(DVec3),
+}
+
+/// Settings of one object, all optional so that overrides can layer.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ObjectStyle {
+    pub q: Option<f64>,
+    pub f: Option<f64>,
+    pub p: Option<f64>,
+    pub levels: Option<[f64; 2]>,
+    pub transfer: Option<TransferFn>,
+    pub direction: Option<DirectionSource>,
+    pub symmetric: Option<bool>,
+    pub scale: Option<f64>,
+    pub anchor: Option<DVec3>,
+}
+
+impl ObjectStyle {
+    fn overlay(&mut self, o: &ObjectStyle) {
+        macro_rules! take {
+            ($($f:ident),*) => { $( if o.$f.is_some() { self.$f = o.$f.clone(); } )* };
+        }
+        take!(q, f, p, levels, transfer, direction, symmetric, scale, anchor);
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum Selector {
+    Name(String),
+    Index(usize),
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EdgeSettings {
+    pub enabled: bool,
+    /// Edges where the object id changes (silhouettes between parts).
+    pub object_id: bool,
+    /// 1 − cos of the angle between neighbouring normals that makes an edge.
+    pub normal_threshold: f64,
+    /// Relative second difference of depth that makes an edge (creases and
+    /// depth jumps; zero on any plane because reverse-Z depth is affine in
+    /// screen space on a plane).
+    pub depth_threshold: f64,
+    /// How dark an edge is: 1 = black.
+    pub strength: f64,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UnsharpSettings {
+    pub enabled: bool,
+    /// Gaussian standard deviation in pixels.
+    pub sigma: f64,
+    /// Darkening gain λ on ΔD = G_σ * D − D (D in units of the scene radius).
+    pub lambda: f64,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DisplaySettings {
+    /// Background, sRGB-encoded, each in [0, 1].
+    pub background: [f64; 3],
+    /// Tint of selected objects; the reference object gets a lighter one.
+    pub highlight: [f64; 3],
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Style {
+    pub file: String,
+    pub defaults: ObjectStyle,
+    pub overrides: Vec<(Selector, ObjectStyle, String)>,
+    pub edges: EdgeSettings,
+    pub unsharp: UnsharpSettings,
+    pub display: DisplaySettings,
+    pub transfer_texels: u32,
+}
+
+impl Default for Style {
+    fn default() -> Self {
+        Self {
+            file: "<built-in style>".into(),
+            defaults: ObjectStyle {
+                q: Some(0.0),
+                f: Some(0.0),
+                p: Some(1.0),
+                levels: Some([0.3, 1.0]),
+                transfer: Some(TransferFn::None),
+                direction: Some(DirectionSource::Oobb),
+                symmetric: Some(false),
+                scale: Some(1.0),
+                anchor: None,
+            },
+            overrides: Vec::new(),
+            edges: EdgeSettings {
+                enabled: true,
+                object_id: true,
+                normal_threshold: 0.35,
+                depth_threshold: 0.02,
+                strength: 0.85,
+            },
+            unsharp: UnsharpSettings {
+                enabled: true,
+                sigma: 3.0,
+                lambda: 4.0,
+            },
+            display: DisplaySettings {
+                background: [1.0, 1.0, 1.0],
+                highlight: [1.0, 0.55, 0.1],
+            },
+            transfer_texels: DEFAULT_TEXELS,
+        }
+    }
+}
+
+/// One resolved feature set F_id = (P_id, G_id).
+#[derive(Clone, Debug, PartialEq)]
+pub struct FeatureSet {
+    pub projector: Projector,
+    pub gradient: GradientParams,
+    /// Output levels: ω is mapped affinely onto [lo, hi].
+    pub levels: [f64; 2],
+    /// Index into [`Resolved::transfers`].
+    pub transfer: usize,
+}
+
+impl FeatureSet {
+    /// The f64 reference intensity of a world-space point on this object.
+    pub fn intensity(&self, transfers: &[TransferFn], v: DVec3) -> f64 {
+        let p = self.projector.project(v).x;
+        let i = transfers[self.transfer].eval(p);
+        let w = crate::math::gradient::omega_f64(i, &self.gradient);
+        self.levels[0] + (self.levels[1] - self.levels[0]) * w
+    }
+}
+
+/// Feature sets of every object plus the distinct transfer functions.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Resolved {
+    pub features: Vec<FeatureSet>,
+    pub transfers: Vec<TransferFn>,
+}
+
+impl Style {
+    pub fn load(path: &Path) -> Result<Self, StyleError> {
+        let file = path.display().to_string();
+        let err = |message: String| StyleError {
+            file: file.clone(),
+            path: "(file)".into(),
+            message,
+        };
+        let text = std::fs::read_to_string(path).map_err(|e| err(format!("cannot read: {e}")))?;
+        let value: Value = serde_json::from_str(&text).map_err(|e| err(format!("not valid JSON: {e}")))?;
+        Self::from_value(&value, &file, path.parent().unwrap_or(Path::new(".")))
+    }
+
+    /// Parses a style from JSON; `base` resolves relative image paths.
+    pub fn from_value(v: &Value, file: &str, base: &Path) -> Result<Self, StyleError> {
+        let r = Reader { file, base };
+        let root = Node { v, path: String::new() };
+        let mut style = Style {
+            file: file.to_owned(),
+            ..Style::default()
+        };
+        root.keys(&r, &["defaults", "objects", "enhance", "display", "transfer_texels"])?;
+        if let Some(d) = root.get("defaults") {
+            let patch = r.object_style(&d)?;
+            style.defaults.overlay(&patch);
+        }
+        if let Some(objs) = root.get("objects") {
+            for o in objs.array(&r)? {
+                o.keys(&r, &["name", "index", "gradient", "transfer", "projector"])?;
+                let (sel, sel_path) = match (o.get("name"), o.get("index")) {
+                    (Some(n), None) => (Selector::Name(n.string(&r)?.to_owned()), n.path),
+                    (None, Some(i)) => (Selector::Index(i.count(&r)? as usize), i.path),
+                    _ => return Err(r.err(&o.path, "needs exactly one of \"name\" or \"index\"")),
+                };
+                let patch = r.object_style(&o)?;
+                style.overrides.push((sel, patch, sel_path));
+            }
+        }
+        if let Some(e) = root.get("enhance") {
+            e.keys(&r, &["edges", "unsharp"])?;
+            if let Some(ed) = e.get("edges") {
+                ed.keys(
+                    &r,
+                    &[
+                        "enabled",
+                        "object_id",
+                        "normal_threshold",
+                        "depth_threshold",
+                        "strength",
+                    ],
+                )?;
+                let s = &mut style.edges;
+                ed.opt(&r, "enabled", &mut s.enabled, Node::boolean)?;
+                ed.opt(&r, "object_id", &mut s.object_id, Node::boolean)?;
+                ed.opt(&r, "normal_threshold", &mut s.normal_threshold, |n, r| {
+                    n.number_in(r, 0.0, 2.0)
+                })?;
+                ed.opt(&r, "depth_threshold", &mut s.depth_threshold, |n, r| {
+                    n.number_in(r, 0.0, f64::MAX)
+                })?;
+                ed.opt(&r, "strength", &mut s.strength, |n, r| n.number_in(r, 0.0, 1.0))?;
+            }
+            if let Some(u) = e.get("unsharp") {
+                u.keys(&r, &["enabled", "sigma", "lambda"])?;
+                let s = &mut style.unsharp;
+                u.opt(&r, "enabled", &mut s.enabled, Node::boolean)?;
+                u.opt(&r, "sigma", &mut s.sigma, |n, r| n.number_in(r, 0.5, 16.0))?;
+                u.opt(&r, "lambda", &mut s.lambda, |n, r| n.number_in(r, 0.0, 1e6))?;
+            }
+        }
+        if let Some(d) = root.get("display") {
+            d.keys(&r, &["background", "highlight"])?;
+            d.opt(&r, "background", &mut style.display.background, Node::color)?;
+            d.opt(&r, "highlight", &mut style.display.highlight, Node::color)?;
+        }
+        if let Some(t) = root.get("transfer_texels") {
+            let n = t.count(&r)?;
+            if !(2..=4096).contains(&n) {
+                return Err(r.err(&t.path, &format!("{n} texels is out of range: expected 2..=4096")));
+            }
+            style.transfer_texels = n as u32;
+        }
+        Ok(style)
+    }
+
+    /// Whether the enhancement pass runs at all.
+    pub fn enhance_enabled(&self) -> bool {
+        self.edges.enabled || self.unsharp.enabled
+    }
+
+    /// Resolves every object's feature set. Overrides apply in file order;
+    /// a name matches every instance with that node name.
+    pub fn resolve(&self, scene: &Scene) -> Result<Resolved, StyleError> {
+        let mut per_object = vec![self.defaults.clone(); scene.objects.len()];
+        for (sel, patch, path) in &self.overrides {
+            let err = |message: String| StyleError {
+                file: self.file.clone(),
+                path: path.clone(),
+                message,
+            };
+            match sel {
+                Selector::Index(i) => {
+                    let slot = per_object.get_mut(*i).ok_or_else(|| {
+                        err(format!(
+                            "index {i} is out of range: the scene has {} objects",
+                            scene.objects.len()
+                        ))
+                    })?;
+                    slot.overlay(patch);
+                }
+                Selector::Name(n) => {
+                    let mut hit = false;
+                    for (k, o) in scene.objects.iter().enumerate() {
+                        if &o.name == n {
+                            per_object[k].overlay(patch);
+                            hit = true;
+                        }
+                    }
+                    if !hit {
+                        return Err(err(format!("no object named {n:?} in scene {:?}", scene.name)));
+                    }
+                }
+            }
+        }
+        let mut transfers: Vec<TransferFn> = Vec::new();
+        let mut features = Vec::with_capacity(per_object.len());
+        for (obj, st) in scene.objects.iter().zip(&per_object) {
+            let t = st.transfer.clone().unwrap_or(TransferFn::None);
+            let transfer = match transfers.iter().position(|x| *x == t) {
+                Some(k) => k,
+                None => {
+                    transfers.push(t);
+                    transfers.len() - 1
+                }
+            };
+            let where_ = || format!("object {} ({:?})", obj.id - 1, obj.name);
+            let gradient =
+                GradientParams::new(st.q.unwrap_or(0.0), st.f.unwrap_or(0.0), st.p.unwrap_or(1.0)).map_err(|e| {
+                    StyleError {
+                        file: self.file.clone(),
+                        path: where_(),
+                        message: e.to_string(),
+                    }
+                })?;
+            let projector = default_projector(scene, obj, st).map_err(|e| StyleError {
+                file: self.file.clone(),
+                path: where_(),
+                message: e.to_string(),
+            })?;
+            features.push(FeatureSet {
+                projector,
+                gradient,
+                levels: st.levels.unwrap_or([0.0, 1.0]),
+                transfer,
+            });
+        }
+        Ok(Resolved { features, transfers })
+    }
+}
+
+/// The initial projector (paper §3): anchor at the box centre, direction from
+/// the chosen source, optionally flipped to face away from the scene centre,
+/// extent so that s = 1 spans the object.
+pub fn default_projector(
+    scene: &Scene,
+    obj: &Object,
+    st: &ObjectStyle,
+) -> Result<Projector, crate::math::projector::ProjectorError> {
+    let anchor = st.anchor.unwrap_or(obj.obb.centre);
+    let mut d = match st.direction.unwrap_or(DirectionSource::Oobb) {
+        DirectionSource::Oobb => obj.obb.longest_axis(),
+        DirectionSource::Aabb => {
+            let s = obj.aabb.size();
+            if s.x >= s.y && s.x >= s.z {
+                DVec3::X
+            } else if s.y >= s.z {
+                DVec3::Y
+            } else {
+                DVec3::Z
+            }
+        }
+        DirectionSource::Fixed(d) => crate::math::projector::unit_direction(d)?,
+    };
+    if st.symmetric.unwrap_or(false) && d.dot(obj.obb.centre - scene.aabb.centre()) < 0.0 {
+        d = -d;
+    }
+    let extent = extent_along(scene.object_points(obj), anchor, d);
+    Projector::new(anchor, d, st.scale.unwrap_or(1.0), extent)
+}
+
+struct Reader<'a> {
+    file: &'a str,
+    base: &'a Path,
+}
+
+impl Reader<'_> {
+    fn err(&self, path: &str, message: &str) -> StyleError {
+        StyleError {
+            file: self.file.to_owned(),
+            path: if path.is_empty() {
+                "(root)".into()
+            } else {
+                path.to_owned()
+            },
+            message: message.to_owned(),
+        }
+    }
+
+    fn object_style(&self, n: &Node) -> Result<ObjectStyle, StyleError> {
+        let mut s = ObjectStyle::default();
+        if let Some(g) = n.get("gradient") {
+            g.keys(self, &["q", "f", "p", "levels"])?;
+            if let Some(q) = g.get("q") {
+                let v = q.number(self)?;
+                GradientParams::new(v, 0.0, 1.0).map_err(|e| self.err(&q.path, &e.to_string()))?;
+                s.q = Some(v);
+            }
+            if let Some(f) = g.get("f") {
+                s.f = Some(f.number_in(self, 0.0, 1.0)?);
+            }
+            if let Some(p) = g.get("p") {
+                let v = p.number(self)?;
+                if v <= 0.0 {
+                    return Err(self.err(&p.path, &format!("p = {v} is out of range: expected an exponent > 0")));
+                }
+                s.p = Some(v);
+            }
+            if let Some(l) = g.get("levels") {
+                let a = l.numbers(self, 2)?;
+                for (k, x) in a.iter().enumerate() {
+                    if !(0.0..=1.0).contains(x) {
+                        return Err(self.err(&format!("{}[{k}]", l.path), &format!("{x} is outside [0, 1]")));
+                    }
+                }
+                s.levels = Some([a[0], a[1]]);
+            }
+        }
+        if let Some(t) = n.get("transfer") {
+            s.transfer = Some(self.transfer(&t)?);
+        }
+        if let Some(p) = n.get("projector") {
+            p.keys(self, &["direction", "symmetric", "scale", "anchor"])?;
+            if let Some(d) = p.get("direction") {
+                s.direction = Some(match d.v {
+                    Value::String(k) if k == "oobb" => DirectionSource::Oobb,
+                    Value::String(k) if k == "aabb" => DirectionSource::Aabb,
+                    Value::Array(_) => {
+                        let a = d.numbers(self, 3)?;
+                        let v = DVec3::from_slice(&a);
+                        if v.length() <= f64::MIN_POSITIVE {
+                            return Err(self.err(&d.path, "a direction of zero length has no orientation"));
+                        }
+                        DirectionSource::Fixed(v)
+                    }
+                    _ => return Err(self.err(&d.path, "expected \"oobb\", \"aabb\" or [x, y, z]")),
+                });
+            }
+            if let Some(b) = p.get("symmetric") {
+                s.symmetric = Some(b.boolean(self)?);
+            }
+            if let Some(sc) = p.get("scale") {
+                let v = sc.number(self)?;
+                if v <= 0.0 {
+                    return Err(self.err(&sc.path, &format!("scale {v} is out of range: expected > 0")));
+                }
+                s.scale = Some(v);
+            }
+            if let Some(a) = p.get("anchor") {
+                s.anchor = Some(DVec3::from_slice(&a.numbers(self, 3)?));
+            }
+        }
+        Ok(s)
+    }
+
+    fn transfer(&self, t: &Node) -> Result<TransferFn, StyleError> {
+        match t.v {
+            Value::String(s) if s == "none" => Ok(TransferFn::None),
+            Value::Object(_) => {
+                t.keys(self, &["gray", "curve", "interpolation", "image"])?;
+                let kinds = ["gray", "curve", "image"].iter().filter(|k| t.get(k).is_some()).count();
+                if kinds != 1 {
+                    return Err(self.err(&t.path, "needs exactly one of \"gray\", \"curve\" or \"image\""));
+                }
+                if let Some(g) = t.get("gray") {
+                    return Ok(TransferFn::Gray(g.number_in(self, 0.0, 1.0)?));
+                }
+                if let Some(c) = t.get("curve") {
+                    let mut points = Vec::new();
+                    for p in c.array(self)? {
+                        let a = p.numbers(self, 2)?;
+                        points.push([a[0], a[1]]);
+                    }
+                    check_curve(&points).map_err(|m| self.err(&c.path, &m))?;
+                    let interpolation = match t.get("interpolation") {
+                        None => Interpolation::Smooth,
+                        Some(i) => match i.string(self)? {
+                            "linear" => Interpolation::Linear,
+                            "smooth" => Interpolation::Smooth,
+                            other => {
+                                return Err(self.err(
+                                    &i.path,
+                                    &format!("unknown interpolation {other:?}: expected \"linear\" or \"smooth\""),
+                                ))
+                            }
+                        },
+                    };
+                    return Ok(TransferFn::Curve { points, interpolation });
+                }
+                let img = t.get("image").expect("counted above");
+                let rel = PathBuf::from(img.string(self)?);
+                let path = if rel.is_absolute() { rel } else { self.base.join(rel) };
+                TransferFn::from_image(&path).map_err(|m| self.err(&img.path, &m))
+            }
+            _ => Err(self.err(
+                &t.path,
+                "expected \"none\", {\"gray\": g}, {\"curve\": [[x, y], ...]} or {\"image\": \"file.png\"}",
+            )),
+        }
+    }
+}
+
+/// A JSON value with its path in the file.
+struct Node<'a> {
+    v: &'a Value,
+    path: String,
+}
+
+impl<'a> Node<'a> {
+    fn get(&self, key: &str) -> Option<Node<'a>> {
+        self.v.get(key).map(|v| Node {
+            v,
+            path: if self.path.is_empty() {
+                key.to_owned()
+            } else {
+                format!("{}.{key}", self.path)
+            },
+        })
+    }
+
+    fn keys(&self, r: &Reader, allowed: &[&str]) -> Result<(), StyleError> {
+        let Value::Object(m) = self.v else {
+            return Err(r.err(&self.path, "expected an object"));
+        };
+        for k in m.keys() {
+            if !allowed.contains(&k.as_str()) {
+                let p = if self.path.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{}.{k}", self.path)
+                };
+                return Err(r.err(&p, &format!("unknown key; expected one of {}", allowed.join(", "))));
+            }
+        }
+        Ok(())
+    }
+
+    fn opt<T>(
+        &self,
+        r: &Reader,
+        key: &str,
+        slot: &mut T,
+        read: impl Fn(&Node<'a>, &Reader) -> Result<T, StyleError>,
+    ) -> Result<(), StyleError> {
+        if let Some(n) = self.get(key) {
+            *slot = read(&n, r)?;
+        }
+        Ok(())
+    }
+
+    fn array(&self, r: &Reader) -> Result<Vec<Node<'a>>, StyleError> {
+        match self.v {
+            Value::Array(a) => Ok(a
+                .iter()
+                .enumerate()
+                .map(|(k, v)| Node {
+                    v,
+                    path: format!("{}[{k}]", self.path),
+                })
+                .collect()),
+            _ => Err(r.err(&self.path, "expected an array")),
+        }
+    }
+
+    fn number(&self, r: &Reader) -> Result<f64, StyleError> {
+        // JSON has no NaN, but a number too large for f64 parses as infinity.
+        match self.v.as_f64() {
+            Some(x) if x.is_finite() => Ok(x),
+            _ => Err(r.err(&self.path, &format!("expected a finite number, got {}", self.v))),
+        }
+    }
+
+    fn number_in(&self, r: &Reader, lo: f64, hi: f64) -> Result<f64, StyleError> {
+        let x = self.number(r)?;
+        if !(lo..=hi).contains(&x) {
+            return Err(r.err(
+                &self.path,
+                &format!("{x} is out of range: expected {lo} <= value <= {hi}"),
+            ));
+        }
+        Ok(x)
+    }
+
+    fn count(&self, r: &Reader) -> Result<u64, StyleError> {
+        self.v.as_u64().ok_or_else(|| {
+            r.err(
+                &self.path,
+                &format!("expected a non-negative whole number, got {}", self.v),
+            )
+        })
+    }
+
+    fn numbers(&self, r: &Reader, n: usize) -> Result<Vec<f64>, StyleError> {
+        let items = self.array(r)?;
+        if items.len() != n {
+            return Err(r.err(&self.path, &format!("expected {n} numbers, got {}", items.len())));
+        }
+        items.iter().map(|i| i.number(r)).collect()
+    }
+
+    fn color(&self, r: &Reader) -> Result<[f64; 3], StyleError> {
+        let c = self.numbers(r, 3)?;
+        for (k, x) in c.iter().enumerate() {
+            if !(0.0..=1.0).contains(x) {
+                return Err(r.err(&format!("{}[{k}]", self.path), &format!("{x} is outside [0, 1]")));
+            }
+        }
+        Ok([c[0], c[1], c[2]])
+    }
+
+    fn boolean(&self, r: &Reader) -> Result<bool, StyleError> {
+        self.v
+            .as_bool()
+            .ok_or_else(|| r.err(&self.path, &format!("expected true or false, got {}", self.v)))
+    }
+
+    fn string(&self, r: &Reader) -> Result<&'a str, StyleError> {
+        self.v
+            .as_str()
+            .ok_or_else(|| r.err(&self.path, &format!("expected a string, got {}", self.v)))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    fn parse(v: Value) -> Result<Style, StyleError> {
+        Style::from_value(&v, "s.json", Path::new("."))
+    }
+
+    #[test]
+    fn errors_name_the_key_path() {
+        let e = parse(json!({"defaults": {"gradient": {"q": -1}}})).unwrap_err();
+        assert_eq!(e.path, "defaults.gradient.q");
+        let e = parse(json!({"defaults": {"gradient": {"f": 1.5}}})).unwrap_err();
+        assert_eq!(e.path, "defaults.gradient.f");
+        let e = parse(json!({"defaults": {"gradient": {"p": 0}}})).unwrap_err();
+        assert_eq!(e.path, "defaults.gradient.p");
+        let e = parse(json!({"objects": [{"index": 0}, {"name": "x", "gradiant": {}}]})).unwrap_err();
+        assert_eq!(e.path, "objects[1].gradiant");
+        assert!(e.to_string().starts_with("s.json: objects[1].gradiant: unknown key"));
+        let e = parse(json!({"enhance": {"unsharp": {"sigma": "big"}}})).unwrap_err();
+        assert_eq!(e.path, "enhance.unsharp.sigma");
+        let e = parse(json!({"defaults": {"projector": {"direction": [0, 0, 0]}}})).unwrap_err();
+        assert_eq!(e.path, "defaults.projector.direction");
+        let e = parse(json!({"defaults": {"transfer": {"curve": [[0, 0], [0, 1]]}}})).unwrap_err();
+        assert_eq!(e.path, "defaults.transfer.curve");
+    }
+
+    #[test]
+    fn overrides_layer_on_defaults() {
+        let s = parse(json!({
+            "defaults": {"gradient": {"q": 4, "f": 0.5}},
+            "objects": [{"index": 1, "gradient": {"q": 8}}]
+        }))
+        .unwrap();
+        let mut o = s.defaults.clone();
+        o.overlay(&s.overrides[0].1);
+        assert_eq!(o.q, Some(8.0));
+        assert_eq!(o.f, Some(0.5));
+    }
+}

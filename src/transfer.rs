@@ -1,0 +1,219 @@
+//! Intensity transfer functions γ: the optional map from the projected
+//! coordinate p to an intensity before the gradient function ω (paper §3).
+//!
+//! Curves and images are baked into one layer each of the transfer texture
+//! array; `none` and `gray` need no texture and cost nothing in the shader.
+
+use std::path::{Path, PathBuf};
+
+/// Texels per layer unless the style says otherwise (the paper's figure).
+pub const DEFAULT_TEXELS: u32 = 128;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Interpolation {
+    /// Straight segments between the control points.
+    Linear,
+    /// Monotone cubic Hermite (Fritsch–Carlson): smooth, never overshoots.
+    Smooth,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum TransferFn {
+    /// γ(p) = p.
+    None,
+    /// γ(p) = constant gray value.
+    Gray(f64),
+    /// A curve through control points (x strictly increasing in [0, 1]).
+    Curve {
+        points: Vec<[f64; 2]>,
+        interpolation: Interpolation,
+    },
+    /// A 1D image: the average of each column's luminance, left to right.
+    Image { path: PathBuf, samples: Vec<f64> },
+}
+
+impl TransferFn {
+    /// Whether this function needs a layer of the texture array.
+    pub fn needs_texture(&self) -> bool {
+        matches!(self, Self::Curve { .. } | Self::Image { .. })
+    }
+
+    /// The f64 reference γ(x); x is clamped to [0, 1].
+    pub fn eval(&self, x: f64) -> f64 {
+        let x = if x.is_nan() { 0.0 } else { x.clamp(0.0, 1.0) };
+        match self {
+            Self::None => x,
+            Self::Gray(g) => *g,
+            Self::Curve { points, interpolation } => eval_curve(points, *interpolation, x),
+            Self::Image { samples, .. } => eval_samples(samples, x),
+        }
+    }
+
+    /// Samples γ at `n` texel centres spaced so that texel 0 holds γ(0) and
+    /// texel n−1 holds γ(1); the shader addresses them with
+    /// `u = (x·(n−1) + 0.5) / n`.
+    pub fn bake(&self, n: u32) -> Vec<f32> {
+        let n = n.max(2);
+        (0..n).map(|k| self.eval(k as f64 / (n - 1) as f64) as f32).collect()
+    }
+
+    /// Loads a 1D transfer image (any width, any height; rows are averaged).
+    pub fn from_image(path: &Path) -> Result<Self, String> {
+        let img = image::open(path).map_err(|e| format!("cannot read transfer image {}: {e}", path.display()))?;
+        let luma = img.to_luma32f();
+        let (w, h) = luma.dimensions();
+        if w < 2 {
+            return Err(format!(
+                "transfer image {} is {w} pixel(s) wide: need at least 2",
+                path.display()
+            ));
+        }
+        let samples = (0..w)
+            .map(|x| (0..h).map(|y| luma.get_pixel(x, y).0[0] as f64).sum::<f64>() / h as f64)
+            .collect();
+        Ok(Self::Image {
+            path: path.to_owned(),
+            samples,
+        })
+    }
+}
+
+/// Validates curve control points: at least two, x strictly increasing in
+/// [0, 1], y in [0, 1].
+pub fn check_curve(points: &[[f64; 2]]) -> Result<(), String> {
+    if points.len() < 2 {
+        return Err(format!("a curve needs at least 2 points, got {}", points.len()));
+    }
+    for (k, p) in points.iter().enumerate() {
+        if !(0.0..=1.0).contains(&p[0]) || !(0.0..=1.0).contains(&p[1]) {
+            return Err(format!("point {k} = {p:?} is outside [0, 1]²"));
+        }
+        if k > 0 && p[0] <= points[k - 1][0] {
+            return Err(format!("point {k}: x = {} does not increase", p[0]));
+        }
+    }
+    Ok(())
+}
+
+fn eval_samples(s: &[f64], x: f64) -> f64 {
+    let t = x * (s.len() - 1) as f64;
+    let k = (t.floor() as usize).min(s.len() - 2);
+    let u = t - k as f64;
+    s[k] * (1.0 - u) + s[k + 1] * u
+}
+
+fn eval_curve(pts: &[[f64; 2]], interp: Interpolation, x: f64) -> f64 {
+    let first = pts[0];
+    let last = pts[pts.len() - 1];
+    if x <= first[0] {
+        return first[1];
+    }
+    if x >= last[0] {
+        return last[1];
+    }
+    let k = pts.windows(2).position(|w| x < w[1][0]).unwrap_or(pts.len() - 2);
+    let (p0, p1) = (pts[k], pts[k + 1]);
+    let h = p1[0] - p0[0];
+    let t = (x - p0[0]) / h;
+    match interp {
+        Interpolation::Linear => p0[1] + (p1[1] - p0[1]) * t,
+        Interpolation::Smooth => {
+            let m = monotone_tangents(pts);
+            let (t2, t3) = (t * t, t * t * t);
+            let h00 = 2.0 * t3 - 3.0 * t2 + 1.0;
+            let h10 = t3 - 2.0 * t2 + t;
+            let h01 = -2.0 * t3 + 3.0 * t2;
+            let h11 = t3 - t2;
+            (h00 * p0[1] + h10 * h * m[k] + h01 * p1[1] + h11 * h * m[k + 1]).clamp(0.0, 1.0)
+        }
+    }
+}
+
+/// Fritsch–Carlson tangents: zero at local extrema, limited elsewhere so
+/// each segment stays monotone.
+fn monotone_tangents(pts: &[[f64; 2]]) -> Vec<f64> {
+    let n = pts.len();
+    let delta: Vec<f64> = pts
+        .windows(2)
+        .map(|w| (w[1][1] - w[0][1]) / (w[1][0] - w[0][0]))
+        .collect();
+    let mut m = vec![0.0; n];
+    m[0] = delta[0];
+    m[n - 1] = delta[n - 2];
+    for k in 1..n - 1 {
+        m[k] = if delta[k - 1] * delta[k] <= 0.0 {
+            0.0
+        } else {
+            (delta[k - 1] + delta[k]) * 0.5
+        };
+    }
+    for k in 0..n - 1 {
+        if delta[k] == 0.0 {
+            m[k] = 0.0;
+            m[k + 1] = 0.0;
+            continue;
+        }
+        let a = m[k] / delta[k];
+        let b = m[k + 1] / delta[k];
+        let r = a * a + b * b;
+        if r > 9.0 {
+            let tau = 3.0 / r.sqrt();
+            m[k] = tau * a * delta[k];
+            m[k + 1] = tau * b * delta[k];
+        }
+    }
+    m
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bake_hits_both_ends_exactly() {
+        let c = TransferFn::Curve {
+            points: vec![[0.0, 0.2], [1.0, 0.9]],
+            interpolation: Interpolation::Linear,
+        };
+        let b = c.bake(128);
+        assert_eq!(b.len(), 128);
+        assert_eq!(b[0], 0.2);
+        assert_eq!(b[127], 0.9);
+    }
+
+    #[test]
+    fn smooth_curve_is_monotone_and_interpolates() {
+        let pts = vec![[0.0, 0.0], [0.3, 0.6], [0.5, 0.65], [1.0, 1.0]];
+        check_curve(&pts).unwrap();
+        let c = TransferFn::Curve {
+            points: pts.clone(),
+            interpolation: Interpolation::Smooth,
+        };
+        for p in &pts {
+            assert!((c.eval(p[0]) - p[1]).abs() < 1e-12);
+        }
+        let mut prev = -1.0;
+        for k in 0..=1000 {
+            let v = c.eval(k as f64 / 1000.0);
+            assert!(v >= prev - 1e-12);
+            prev = v;
+        }
+    }
+
+    #[test]
+    fn bad_curves_are_rejected() {
+        assert!(check_curve(&[[0.0, 0.0]]).is_err());
+        assert!(check_curve(&[[0.0, 0.0], [0.0, 1.0]]).is_err());
+        assert!(check_curve(&[[0.0, 0.0], [1.0, 1.5]]).is_err());
+    }
+
+    #[test]
+    fn image_samples_interpolate() {
+        let t = TransferFn::Image {
+            path: "x".into(),
+            samples: vec![0.0, 1.0, 0.5],
+        };
+        assert_eq!(t.eval(0.25), 0.5);
+        assert_eq!(t.eval(1.0), 0.5);
+    }
+}
