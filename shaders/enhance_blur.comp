@@ -38,12 +38,20 @@ void main() {
     if (at.x >= pc.size.x || at.y >= pc.size.y) {
         return;
     }
-    float sum = 0.0;
-    float weight = 0.0;
-    for (int k = -pc.radius; k <= pc.radius; k++) {
-        float w = exp(-float(k * k) / (2.0 * pc.sigma * pc.sigma));
-        sum += w * load(at + k * pc.axis);
-        weight += w;
+    // Symmetric taps with incrementally computed Gaussian weights
+    // (g_k = exp(c k^2), g_{k+1} = g_k * exp(c (2k + 1))): two multiplies
+    // per tap pair instead of an exp per tap.
+    float c = -1.0 / (2.0 * pc.sigma * pc.sigma);
+    float g = 1.0;
+    float step_ratio = exp(c);
+    float ratio_ratio = exp(2.0 * c);
+    float sum = load(at);
+    float weight = 1.0;
+    for (int k = 1; k <= pc.radius; k++) {
+        g *= step_ratio;
+        step_ratio *= ratio_ratio;
+        sum += g * (load(at + k * pc.axis) + load(at - k * pc.axis));
+        weight += 2.0 * g;
     }
     imageStore(dst, at, vec4(sum / weight, 0.0, 0.0, 0.0));
 }

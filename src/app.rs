@@ -84,7 +84,13 @@ pub fn load_style(path: Option<&Path>) -> Result<Style> {
 /// Renders a job with a fresh instance and device, torn down before return.
 pub fn render(job: &RenderJob) -> Result<RenderReport> {
     let scene = load_scene(job.scene.as_deref())?;
-    let mut style = load_style(job.style.as_deref())?;
+    let style = load_style(job.style.as_deref())?;
+    render_scene(scene, style, job)
+}
+
+/// Renders an already loaded scene with a style; `job.scene` and
+/// `job.style` are ignored.
+pub fn render_scene(scene: Scene, mut style: Style, job: &RenderJob) -> Result<RenderReport> {
     if job.no_edges {
         style.edges.enabled = false;
     }

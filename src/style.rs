@@ -11,7 +11,8 @@
 //!   },
 //!   "objects": [
 //!     { "name": "gear_large", "transfer": { "curve": [[0, 0.2], [1, 1]] } },
-//!     { "index": 3, "projector": { "direction": [0, 0, 1] } }
+//!     { "index": 3, "projector": { "direction": [0, 0, 1] } },
+//!     { "name": "housing", "visible": false }
 //!   ],
 //!   "enhance": {
 //!     "edges": { "enabled": true, "object_id": true, "normal_threshold": 0.35,
@@ -65,6 +66,8 @@ pub struct ObjectStyle {
     pub symmetric: Option<bool>,
     pub scale: Option<f64>,
     pub anchor: Option<DVec3>,
+    /// Hidden objects are not drawn (to look inside an assembly).
+    pub visible: Option<bool>,
 }
 
 impl ObjectStyle {
@@ -72,7 +75,7 @@ impl ObjectStyle {
         macro_rules! take {
             ($($f:ident),*) => { $( if o.$f.is_some() { self.$f = o.$f.clone(); } )* };
         }
-        take!(q, f, p, levels, transfer, direction, symmetric, scale, anchor);
+        take!(q, f, p, levels, transfer, direction, symmetric, scale, anchor, visible);
     }
 }
 
@@ -139,6 +142,7 @@ impl Default for Style {
                 symmetric: Some(false),
                 scale: Some(1.0),
                 anchor: None,
+                visible: Some(true),
             },
             overrides: Vec::new(),
             edges: EdgeSettings {
@@ -171,6 +175,7 @@ pub struct FeatureSet {
     pub levels: [f64; 2],
     /// Index into [`Resolved::transfers`].
     pub transfer: usize,
+    pub visible: bool,
 }
 
 impl FeatureSet {
@@ -218,7 +223,7 @@ impl Style {
         }
         if let Some(objs) = root.get("objects") {
             for o in objs.array(&r)? {
-                o.keys(&r, &["name", "index", "gradient", "transfer", "projector"])?;
+                o.keys(&r, &["name", "index", "gradient", "transfer", "projector", "visible"])?;
                 let (sel, sel_path) = match (o.get("name"), o.get("index")) {
                     (Some(n), None) => (Selector::Name(n.string(&r)?.to_owned()), n.path),
                     (None, Some(i)) => (Selector::Index(i.count(&r)? as usize), i.path),
@@ -344,6 +349,7 @@ impl Style {
                 gradient,
                 levels: st.levels.unwrap_or([0.0, 1.0]),
                 transfer,
+                visible: st.visible.unwrap_or(true),
             });
         }
         Ok(Resolved { features, transfers })
@@ -429,6 +435,9 @@ impl Reader<'_> {
         }
         if let Some(t) = n.get("transfer") {
             s.transfer = Some(self.transfer(&t)?);
+        }
+        if let Some(v) = n.get("visible") {
+            s.visible = Some(v.boolean(self)?);
         }
         if let Some(p) = n.get("projector") {
             p.keys(self, &["direction", "symmetric", "scale", "anchor"])?;

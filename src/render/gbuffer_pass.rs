@@ -24,6 +24,7 @@ pub struct GBufferPass {
     sets: DescriptorSets,
     _set_layout: DescriptorSetLayout,
     color_count: usize,
+    extent: [u32; 2],
     device: Arc<Device>,
 }
 
@@ -103,6 +104,7 @@ impl GBufferPass {
             sets,
             _set_layout: set_layout,
             color_count,
+            extent: targets.extent,
             device: device.clone(),
         })
     }
@@ -112,13 +114,14 @@ impl GBufferPass {
     pub fn record(
         &self,
         cmd: vk::CommandBuffer,
-        extent: [u32; 2],
         scene: &Scene,
         geometry: &Geometry,
         pushes: &[ObjectPush],
+        visible: &[bool],
         label_objects: bool,
     ) {
         let d = &self.device;
+        let extent = self.extent;
         let mut clears = vec![vk::ClearValue {
             color: vk::ClearColorValue { float32: [0.0; 4] },
         }];
@@ -164,7 +167,7 @@ impl GBufferPass {
             d.raw
                 .cmd_bind_index_buffer(cmd, geometry.indices.raw, 0, vk::IndexType::UINT32);
         }
-        for (obj, push) in scene.objects.iter().zip(pushes) {
+        for ((obj, push), _) in scene.objects.iter().zip(pushes).zip(visible).filter(|(_, &v)| v) {
             if label_objects {
                 d.begin_label(cmd, &obj.name);
             }

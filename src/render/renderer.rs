@@ -89,6 +89,7 @@ pub struct Renderer {
     display: DisplayPass,
     readbacks: Option<Readbacks>,
     pushes: Vec<ObjectPush>,
+    visible: Vec<bool>,
     settings: RenderSettings,
     device: Arc<Device>,
 }
@@ -187,6 +188,7 @@ impl Renderer {
             display,
             readbacks: None,
             pushes,
+            visible: resolved.features.iter().map(|f| f.visible).collect(),
             settings,
             device: device.clone(),
         })
@@ -280,10 +282,10 @@ impl Renderer {
         self.timer.begin(cmd, "gbuffer");
         self.gbuffer.record(
             cmd,
-            extent,
             scene,
             &self.geometry,
             &self.pushes,
+            &self.visible,
             self.settings.label_objects,
         );
         self.timer.end(cmd);

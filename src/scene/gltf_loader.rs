@@ -83,6 +83,12 @@ pub fn load(path: &Path) -> Result<Scene, LoadError> {
             });
         }
     }
+    // gltf-json's validator indexes accessors before checking the index
+    // (it panics on a dangling POSITION reference), so check references first.
+    check_references(unchecked.document.as_json()).map_err(|what| LoadError::Malformed {
+        path: path.to_owned(),
+        what,
+    })?;
     drop(unchecked);
     let gltf = gltf::Gltf::from_slice(&bytes).map_err(parse_err)?;
     let base = path.parent().unwrap_or(Path::new("."));
@@ -189,6 +195,7 @@ fn read_primitive(
     if !matches!(mode, Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan) {
         return Ok(None);
     }
+    check_attribute_types(prim)?;
     let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
     let positions: Vec<DVec3> = reader
         .read_positions()
@@ -224,6 +231,40 @@ fn read_primitive(
     }))
 }
 
+/// The reader trusts accessor types (a float index accessor reaches an
+/// `unreachable!`), so the types this loader reads are checked first.
+fn check_attribute_types(prim: &gltf::Primitive) -> Result<(), String> {
+    use gltf::accessor::{DataType, Dimensions};
+    use gltf::Semantic;
+    let at = |what: &str| format!("mesh primitive {}: {what}", prim.index());
+    for (sem, acc) in prim.attributes() {
+        let want_vec3_float = matches!(sem, Semantic::Positions | Semantic::Normals);
+        if want_vec3_float
+            && (acc.data_type() != DataType::F32 || acc.dimensions() != Dimensions::Vec3 || acc.normalized())
+        {
+            return Err(at(&format!(
+                "{sem:?} accessor {} is {:?} {:?}; expected float VEC3 (quantized meshes are not supported)",
+                acc.index(),
+                acc.data_type(),
+                acc.dimensions()
+            )));
+        }
+    }
+    if let Some(acc) = prim.indices() {
+        if !matches!(acc.data_type(), DataType::U8 | DataType::U16 | DataType::U32)
+            || acc.dimensions() != Dimensions::Scalar
+        {
+            return Err(at(&format!(
+                "index accessor {} is {:?} {:?}; expected unsigned SCALAR",
+                acc.index(),
+                acc.data_type(),
+                acc.dimensions()
+            )));
+        }
+    }
+    Ok(())
+}
+
 /// Converts strips and fans to lists; drops degenerate leftovers.
 pub fn triangle_list(mode: Mode, idx: &[u32]) -> Vec<u32> {
     match mode {
@@ -242,6 +283,28 @@ pub fn triangle_list(mode: Mode, idx: &[u32]) -> Vec<u32> {
     }
 }
 
+/// Accessor references of every primitive point at existing accessors.
+fn check_references(root: &gltf::json::Root) -> Result<(), String> {
+    let n = root.accessors.len();
+    for (m, mesh) in root.meshes.iter().enumerate() {
+        for (p, prim) in mesh.primitives.iter().enumerate() {
+            let refs = prim
+                .attributes
+                .iter()
+                .map(|(k, v)| (format!("attributes.{k:?}"), v.value()));
+            let refs = refs.chain(prim.indices.iter().map(|i| ("indices".to_owned(), i.value())));
+            for (what, idx) in refs {
+                if idx >= n {
+                    return Err(format!(
+                        "meshes[{m}].primitives[{p}].{what} refers to accessor {idx}, but the file has {n} accessor(s)"
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Every accessor must lie inside its view and every view inside its buffer;
 /// the reader trusts both.
 fn check_accessors(doc: &gltf::Document, buffers: &[gltf::buffer::Data]) -> Result<(), String> {
@@ -257,10 +320,13 @@ fn check_accessors(doc: &gltf::Document, buffers: &[gltf::buffer::Data]) -> Resu
         }
     }
     for acc in doc.accessors() {
-        let Some(view) = acc.view() else { continue };
         if acc.count() == 0 {
-            continue;
+            return Err(format!(
+                "accessors[{}] has count 0 (glTF requires at least 1)",
+                acc.index()
+            ));
         }
+        let Some(view) = acc.view() else { continue };
         let stride = view.stride().unwrap_or(acc.size());
         let end = acc.offset() + (acc.count() - 1) * stride + acc.size();
         if end > view.length() {
@@ -314,6 +380,90 @@ mod tests {
         .unwrap();
         let e = load(&draco).unwrap_err().to_string();
         assert!(e.contains("KHR_draco_mesh_compression"), "{e}");
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}
+
+/// Mutation tests: every number, string and reference of a small valid file is
+/// replaced by hostile values; loading must return Ok or Err, never panic.
+#[cfg(test)]
+mod robustness {
+    use super::*;
+    use serde_json::Value;
+
+    fn numbers(v: &Value, path: &mut Vec<String>, out: &mut Vec<Vec<String>>) {
+        match v {
+            Value::Number(_) | Value::String(_) => out.push(path.clone()),
+            Value::Array(a) => {
+                for (k, x) in a.iter().enumerate() {
+                    path.push(k.to_string());
+                    numbers(x, path, out);
+                    path.pop();
+                }
+            }
+            Value::Object(m) => {
+                for (k, x) in m {
+                    path.push(k.clone());
+                    numbers(x, path, out);
+                    path.pop();
+                }
+            }
+            _ => {}
+        }
+    }
+
+    fn set(v: &mut Value, path: &[String], new: Value) {
+        let mut cur = v;
+        for p in path {
+            cur = match cur {
+                Value::Array(a) => &mut a[p.parse::<usize>().unwrap()],
+                Value::Object(m) => m.get_mut(p).unwrap(),
+                _ => unreachable!(),
+            };
+        }
+        *cur = new;
+    }
+
+    #[test]
+    fn hostile_numbers_never_panic() {
+        let base: Value = serde_json::from_str(include_str!(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/data/two_triangles.gltf"
+        )))
+        .unwrap();
+        let dir = std::env::temp_dir().join(format!("projtex-mutate-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("m.gltf");
+        std::fs::write(&file, base.to_string()).unwrap();
+        let ok = load(&file).expect("the unmutated file loads");
+        assert_eq!(ok.objects.len(), 2);
+        assert_eq!(ok.stats.triangles, 2);
+        let mut paths = Vec::new();
+        numbers(&base, &mut Vec::new(), &mut paths);
+        let hostile = [
+            Value::from(-1),
+            Value::from(0),
+            Value::from(1),
+            Value::from(7),
+            Value::from(u32::MAX),
+            Value::from(1e30),
+            Value::from("VEC2"),
+            Value::from("SCALAR"),
+            Value::from("data:application/octet-stream;base64,AAAA"),
+            Value::from("missing.bin"),
+        ];
+        let mut cases = 0;
+        for p in &paths {
+            for h in &hostile {
+                let mut v = base.clone();
+                set(&mut v, p, h.clone());
+                std::fs::write(&file, v.to_string()).unwrap();
+                let r = std::panic::catch_unwind(|| load(&file).map(|s| s.objects.len()));
+                assert!(r.is_ok(), "panicked with {} = {h}", p.join("."));
+                cases += 1;
+            }
+        }
+        assert!(cases > 100);
         std::fs::remove_dir_all(&dir).ok();
     }
 }

@@ -1,0 +1,168 @@
+//! The `projtex` binary as a user runs it: defaults, JSON, and clear errors
+//! (non-zero exit, the file or setting named, nothing already saved lost).
+
+mod common;
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use common::{models_dir, temp_dir};
+
+fn projtex(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_projtex"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("the binary runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn assert_clean_failure(o: &Output, needles: &[&str]) {
+    let e = stderr(o);
+    assert!(!o.status.success(), "expected failure; stderr: {e}");
+    assert!(!e.contains("panicked"), "panicked: {e}");
+    for n in needles {
+        assert!(e.contains(n), "stderr lacks {n:?}: {e}");
+    }
+}
+
+#[test]
+fn render_with_no_arguments_writes_the_default_scene() {
+    let d = temp_dir("cli-default");
+    let o = projtex(&d, &["render"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = image::open(d.join("projtex.png")).unwrap();
+    assert_eq!((img.width(), img.height()), (1024, 768));
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn engine_json_reports_counts_passes_and_clean_validation() {
+    let Some(models) = models_dir() else { return };
+    let d = temp_dir("cli-engine");
+    let engine = models.join("2CylinderEngine/2CylinderEngine.gltf");
+    let o = projtex(
+        &d,
+        &[
+            "render",
+            engine.to_str().unwrap(),
+            "--out",
+            "engine.png",
+            "--json",
+            "--validate",
+            "--width",
+            "400",
+            "--height",
+            "300",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("stdout is one JSON object");
+    assert!(v["objects"].as_u64().unwrap() >= 60);
+    for key in ["draws", "vertices", "triangles"] {
+        assert!(v[key].as_u64().unwrap() > 0, "{key}");
+    }
+    assert_eq!(v["validation"]["errors"], 0);
+    assert_eq!(v["validation"]["warnings"], 0);
+    let passes: Vec<&str> = v["passes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(passes, ["gbuffer", "enhance", "display"]);
+    for p in v["passes"].as_array().unwrap() {
+        assert!(p["gpu_ms"].as_f64().unwrap() > 0.0);
+    }
+    assert!(d.join("engine.png").is_file());
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn style_errors_name_the_key_path_and_keep_the_old_output() {
+    let d = temp_dir("cli-style");
+    std::fs::write(d.join("projtex.png"), b"previous result").unwrap();
+    let cases: &[(&str, &[&str])] = &[
+        (
+            r#"{"defaults": {"gradient": {"q": -2}}}"#,
+            &["bad.json", "defaults.gradient.q"],
+        ),
+        (r#"{"defaults": {"gradient": {"f": 1.2}}}"#, &["defaults.gradient.f"]),
+        (r#"{"defaults": {"gradient": {"p": 0}}}"#, &["defaults.gradient.p"]),
+        (
+            r#"{"objects": [{"name": "no_such_part"}]}"#,
+            &["objects[0].name", "no_such_part"],
+        ),
+        (
+            r#"{"enhance": {"edges": {"treshold": 1}}}"#,
+            &["enhance.edges.treshold", "unknown key"],
+        ),
+        (
+            r#"{"objects": [{"index": 100000}]}"#,
+            &["objects[0].index", "out of range"],
+        ),
+        ("{ not json", &["bad.json", "not valid JSON"]),
+    ];
+    for (text, needles) in cases {
+        std::fs::write(d.join("bad.json"), text).unwrap();
+        let o = projtex(&d, &["render", "--style", "bad.json"]);
+        assert_clean_failure(&o, needles);
+        assert_eq!(std::fs::read(d.join("projtex.png")).unwrap(), b"previous result");
+    }
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn bad_scenes_and_settings_fail_clearly() {
+    let d = temp_dir("cli-bad");
+    std::fs::write(
+        d.join("broken.gltf"),
+        br#"{"asset": {"version": "2.0"}, "meshes": [{"primitives": [{"attributes": {"POSITION": 7}}]}]}"#,
+    )
+    .unwrap();
+    assert_clean_failure(&projtex(&d, &["render", "broken.gltf"]), &["broken.gltf"]);
+    assert_clean_failure(&projtex(&d, &["render", "missing.gltf"]), &["missing.gltf"]);
+    assert_clean_failure(&projtex(&d, &["info", "broken.gltf"]), &["broken.gltf"]);
+    assert_clean_failure(&projtex(&d, &["render", "--camera", "10,100"]), &["--camera"]);
+    assert_clean_failure(&projtex(&d, &["render", "--width", "0"]), &["0"]);
+    assert_clean_failure(
+        &projtex(&d, &["render", "--device", "no-such-gpu"]),
+        &["no-such-gpu", "available"],
+    );
+    assert_clean_failure(
+        &projtex(&d, &["render", "--highlight", "9999"]),
+        &["--highlight", "9999"],
+    );
+    assert!(!d.join("projtex.png").exists(), "nothing is written on failure");
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn missing_driver_gets_a_clear_message() {
+    let d = temp_dir("cli-nodriver");
+    let o = Command::new(env!("CARGO_BIN_EXE_projtex"))
+        .arg("render")
+        .current_dir(&d)
+        .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
+        .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
+        .output()
+        .unwrap();
+    assert_clean_failure(&o, &["no Vulkan driver found", "mesa-vulkan-drivers"]);
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn info_json_has_counts_and_bounds() {
+    let d = temp_dir("cli-info");
+    let o = projtex(&d, &["info", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let n = v["objects"].as_u64().unwrap();
+    assert!(n >= 40);
+    assert_eq!(v["per_object"].as_array().unwrap().len() as u64, n);
+    assert!(v["per_object"][0]["obb"]["half_extents"].is_array());
+    std::fs::remove_dir_all(&d).ok();
+}

@@ -1,0 +1,47 @@
+//! Helpers shared by the GPU and CLI tests.
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+
+use projtex::app::RenderReport;
+
+/// The shared models folder: `$PROJTEX_MODELS`, else `../shared/models`
+/// beside the checkout. Missing in CI is a failure; elsewhere the caller
+/// skips with a message naming the folder.
+pub fn models_dir() -> Option<PathBuf> {
+    let dir = std::env::var_os("PROJTEX_MODELS")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/models"));
+    if dir.is_dir() {
+        return Some(dir);
+    }
+    if std::env::var_os("CI").is_some() {
+        panic!(
+            "model folder {} is missing (set PROJTEX_MODELS); CI needs it",
+            dir.display()
+        );
+    }
+    eprintln!(
+        "skipping: model folder {} not found (set PROJTEX_MODELS)",
+        dir.display()
+    );
+    None
+}
+
+/// Fails on any validation error or warning, printing the messages.
+pub fn assert_validation_clean(r: &RenderReport) {
+    let log = r.validation.as_ref().expect("tests render with validation on");
+    let (e, w) = (log.errors(), log.warnings());
+    assert!(
+        e == 0 && w == 0,
+        "{e} validation error(s), {w} warning(s):\n{}",
+        log.messages().join("\n")
+    );
+}
+
+pub fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("projtex-test-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}

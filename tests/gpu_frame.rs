@@ -1,0 +1,274 @@
+//! The frame on lavapipe with the validation layer on: the G-buffer against
+//! the f64 reference, the enhancement pass on and off, the transfer array,
+//! the highlight, and the validation canary.
+
+mod common;
+
+use glam::DVec3;
+use projtex::app::{self, RenderJob, RenderReport};
+use projtex::math::gradient::band_edge_distance;
+use projtex::render::display_pass::Selection;
+use projtex::scene::default_scene::default_scene;
+use projtex::style::Style;
+use serde_json::json;
+
+use common::assert_validation_clean;
+
+fn job(extent: [u32; 2]) -> RenderJob {
+    RenderJob {
+        extent,
+        validate: true,
+        read_gbuffer: true,
+        ..RenderJob::default()
+    }
+}
+
+/// A style that exercises every gradient and transfer path at once.
+fn mixed_style() -> Style {
+    let v = json!({
+        "defaults": {"gradient": {"q": 0, "f": 0, "p": 1, "levels": [0.2, 1.0]}},
+        "objects": [
+            {"index": 0, "gradient": {"q": 4, "f": 1.0}},
+            {"index": 1, "gradient": {"q": 5, "f": 0.6, "p": 1.4}},
+            {"index": 2, "transfer": {"curve": [[0, 0.1], [0.4, 0.7], [1, 0.9]]}},
+            {"index": 3, "transfer": {"gray": 0.5}},
+            {"index": 4, "gradient": {"p": 2.0}, "projector": {"direction": [0, 0, 1], "scale": 2.0}},
+            {"index": 5, "gradient": {"q": 7, "f": 0.3}, "transfer": {"curve": [[0, 1], [1, 0]], "interpolation": "linear"}},
+            {"index": 6, "projector": {"direction": "aabb", "symmetric": true}},
+            {"index": 7, "gradient": {"q": 3, "f": 1.0, "p": 0.5}}
+        ]
+    });
+    Style::from_value(&v, "test style", std::path::Path::new(".")).unwrap()
+}
+
+struct Comparison {
+    compared: usize,
+    excluded_near_edges: usize,
+    max_error: f64,
+    max_excluded_error_in_bands: f64,
+}
+
+/// Compares every covered pixel's intensity with the f64 reference computed
+/// from the pixel's object and its world position reconstructed from depth.
+fn compare_with_reference(r: &RenderReport) -> Comparison {
+    const EDGE_DISTANCE: f64 = 1e-4;
+    let g = r.gbuffer.as_ref().unwrap();
+    let [w, h] = g.extent;
+    let mut c = Comparison {
+        compared: 0,
+        excluded_near_edges: 0,
+        max_error: 0.0,
+        max_excluded_error_in_bands: 0.0,
+    };
+    for y in 0..h {
+        for x in 0..w {
+            let k = (y * w + x) as usize;
+            let id = g.ids[k];
+            if id == 0 {
+                continue;
+            }
+            let obj = &r.scene.objects[id as usize - 1];
+            let rel = r.camera.unproject(r.scene.centre, g.extent, x, y, g.depth[k] as f64);
+            let world = r.scene.centre + rel;
+            // The id is right: the point lies on (inside the box of) its object.
+            let pad = obj.aabb.size().max_element() * 1e-3 + r.scene.radius() * 1e-5;
+            assert!(
+                world.cmpge(obj.aabb.min - DVec3::splat(pad)).all()
+                    && world.cmple(obj.aabb.max + DVec3::splat(pad)).all(),
+                "pixel ({x},{y}) id {id} at {world:?} is outside {:?}",
+                obj.aabb
+            );
+            let f = &r.resolved.features[id as usize - 1];
+            let reference = f.intensity(&r.resolved.transfers, world);
+            let err = (g.intensity[k] as f64 - reference).abs();
+            let input = r.resolved.transfers[f.transfer].eval(f.projector.project(world).x);
+            let hard = f.gradient.f >= 1.0 && f.gradient.q > 0;
+            if hard && band_edge_distance(input, &f.gradient) < EDGE_DISTANCE {
+                c.excluded_near_edges += 1;
+                let band = (f.levels[1] - f.levels[0]) / f.gradient.q as f64;
+                c.max_excluded_error_in_bands = c.max_excluded_error_in_bands.max(err / band);
+                continue;
+            }
+            c.compared += 1;
+            c.max_error = c.max_error.max(err);
+        }
+    }
+    c
+}
+
+#[test]
+fn gbuffer_matches_the_f64_reference() {
+    let r = app::render_scene(default_scene(), mixed_style(), &job([256, 192])).unwrap();
+    assert_validation_clean(&r);
+    let c = compare_with_reference(&r);
+    eprintln!(
+        "compared {} pixels, max error {:.5} ({:.3}/255); {} pixels within 1e-4 of a hard band edge, worst {:.3} bands",
+        c.compared,
+        c.max_error,
+        c.max_error * 255.0,
+        c.excluded_near_edges,
+        c.max_excluded_error_in_bands
+    );
+    assert!(c.compared > 10_000, "too few covered pixels: {}", c.compared);
+    assert!(c.max_error <= 1.0 / 255.0, "max error {} exceeds 1/255", c.max_error);
+    // Faces that sit exactly on a band edge (an object's end faces at p = 0
+    // and p = 1, a face through the anchor at p = 0.5) put whole faces
+    // there; they must stay a small share.
+    assert!(
+        c.excluded_near_edges * 20 < c.compared,
+        "{} pixels near edges",
+        c.excluded_near_edges
+    );
+    assert!(c.max_excluded_error_in_bands <= 1.0 + 1e-3);
+}
+
+#[test]
+fn enhancement_pass_is_skipped_when_off_and_changes_pixels_when_on() {
+    let off = RenderJob {
+        no_edges: true,
+        no_unsharp: true,
+        read_gbuffer: false,
+        ..job([200, 150])
+    };
+    let on = RenderJob {
+        read_gbuffer: false,
+        ..job([200, 150])
+    };
+    let r_off = app::render(&off).unwrap();
+    let r_on = app::render(&on).unwrap();
+    assert_validation_clean(&r_off);
+    assert_validation_clean(&r_on);
+    let names = |r: &RenderReport| r.passes.iter().map(|p| p.name).collect::<Vec<_>>();
+    assert_eq!(names(&r_off), ["gbuffer", "display"]);
+    assert_eq!(names(&r_on), ["gbuffer", "enhance", "display"]);
+    assert!(
+        r_off.images.iter().all(|n| !n.starts_with("enhance")),
+        "{:?}",
+        r_off.images
+    );
+    assert!(
+        r_off.images.iter().all(|n| !n.contains("normal")),
+        "normals are only for edges: {:?}",
+        r_off.images
+    );
+    assert!(r_on.images.iter().any(|n| n.starts_with("enhance")));
+    let changed = r_off
+        .image
+        .pixels()
+        .zip(r_on.image.pixels())
+        .filter(|(a, b)| a != b)
+        .count();
+    assert!(changed > 500, "only {changed} pixels changed");
+    // Edges alone: no blur images.
+    let edges_only = app::render(&RenderJob {
+        no_unsharp: true,
+        read_gbuffer: false,
+        ..job([200, 150])
+    })
+    .unwrap();
+    assert_validation_clean(&edges_only);
+    assert!(
+        edges_only.images.iter().all(|n| !n.contains("blur")),
+        "{:?}",
+        edges_only.images
+    );
+}
+
+#[test]
+fn every_pass_has_a_gpu_time() {
+    let r = app::render(&RenderJob {
+        frames: 3,
+        read_gbuffer: false,
+        ..job([128, 96])
+    })
+    .unwrap();
+    assert_validation_clean(&r);
+    for p in &r.passes {
+        let ms = p.gpu_ms.unwrap_or_else(|| panic!("{} has no timestamp", p.name));
+        assert!(ms > 0.0 && ms.is_finite(), "{}: {ms}", p.name);
+    }
+}
+
+#[test]
+fn highlight_tints_only_selected_objects() {
+    let plain = app::render(&RenderJob {
+        no_edges: true,
+        no_unsharp: true,
+        ..job([160, 120])
+    })
+    .unwrap();
+    let g = plain.gbuffer.as_ref().unwrap();
+    let target = g.ids[(60 * 160 + 80) as usize];
+    assert_ne!(target, 0, "the centre pixel shows an object");
+    let lit = app::render(&RenderJob {
+        no_edges: true,
+        no_unsharp: true,
+        selection: Selection {
+            ids: vec![target],
+            reference: None,
+        },
+        ..job([160, 120])
+    })
+    .unwrap();
+    assert_validation_clean(&lit);
+    for (k, (a, b)) in plain.image.pixels().zip(lit.image.pixels()).enumerate() {
+        if g.ids[k] == target {
+            assert_ne!(a, b, "selected pixel {k} not tinted");
+        } else {
+            assert_eq!(a, b, "unselected pixel {k} changed");
+        }
+    }
+}
+
+#[test]
+fn editing_a_curve_uploads_only_its_layer() {
+    use projtex::gpu::{Device, Instance};
+    use projtex::render::{RenderSettings, Renderer};
+    use projtex::transfer::{Interpolation, TransferFn};
+    let scene = default_scene();
+    let style = mixed_style();
+    let resolved = style.resolve(&scene).unwrap();
+    let instance = Instance::new(true).unwrap();
+    let log = instance.log.clone();
+    let device = Device::new(instance, None).unwrap();
+    let settings = RenderSettings {
+        extent: [64, 48],
+        selection: Selection::default(),
+        label_objects: true,
+    };
+    let mut r = Renderer::new(&device, &scene, &resolved, &style, settings).unwrap();
+    let arr = r.transfer_array().expect("two curves need the array");
+    assert_eq!(arr.layers, 2);
+    assert_eq!(arr.texels, 128);
+    let initial = arr.bytes_uploaded;
+    assert_eq!(initial, 2 * 128 * 4);
+    let index = resolved.transfers.iter().position(|t| t.needs_texture()).unwrap();
+    let edited = TransferFn::Curve {
+        points: vec![[0.0, 0.3], [1.0, 0.6]],
+        interpolation: Interpolation::Linear,
+    };
+    r.update_transfer(index, &edited).unwrap();
+    assert_eq!(r.transfer_array().unwrap().bytes_uploaded - initial, 128 * 4);
+    assert!(
+        r.update_transfer(0, &TransferFn::None).is_err(),
+        "the identity has no layer"
+    );
+    drop(r);
+    drop(device);
+    assert_eq!((log.errors(), log.warnings()), (0, 0), "{:?}", log.messages());
+}
+
+/// The validation layer really runs and its errors are counted: a leaked
+/// sampler is reported when the device is destroyed.
+#[test]
+fn validation_canary_counts_a_leak() {
+    use ash::vk;
+    use projtex::gpu::{Device, Instance};
+    let instance = Instance::new(true).unwrap();
+    let log = instance.log.clone();
+    let device = Device::new(instance, None).unwrap();
+    // SAFETY: a valid create info; the sampler is leaked on purpose.
+    let _leaked = unsafe { device.raw.create_sampler(&vk::SamplerCreateInfo::default(), None) }.unwrap();
+    drop(device);
+    assert!(log.errors() > 0, "the leak was not reported: {:?}", log.messages());
+}
