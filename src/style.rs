@@ -670,6 +670,32 @@ mod tests {
     }
 
     #[test]
+    fn image_transfer_loads_relative_to_the_style_file() {
+        let dir = std::env::temp_dir().join(format!("projtex-style-img-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let img = image::GrayImage::from_fn(5, 2, |x, _| image::Luma([(x * 255 / 4) as u8]));
+        img.save(dir.join("ramp.png")).unwrap();
+        let s = Style::from_value(
+            &json!({"defaults": {"transfer": {"image": "ramp.png"}}}),
+            "s.json",
+            &dir,
+        )
+        .unwrap();
+        let t = s.defaults.transfer.unwrap();
+        assert!(t.needs_texture());
+        assert!((t.eval(0.5) - 127.0 / 255.0).abs() < 1e-6, "{}", t.eval(0.5));
+        assert_eq!(t.eval(1.0), 1.0);
+        let e = Style::from_value(
+            &json!({"defaults": {"transfer": {"image": "nope.png"}}}),
+            "s.json",
+            &dir,
+        )
+        .unwrap_err();
+        assert_eq!(e.path, "defaults.transfer.image");
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
     fn overrides_layer_on_defaults() {
         let s = parse(json!({
             "defaults": {"gradient": {"q": 4, "f": 0.5}},

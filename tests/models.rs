@@ -147,7 +147,9 @@ fn visible_ids(r: &app::RenderReport) -> HashSet<u32> {
 fn draco_model_is_refused_by_extension_name() {
     let Some(dir) = models_dir() else { return };
     let path = dir.join("GearboxAssy-draco/GearboxAssy.gltf");
-    let e = app::load_scene(Some(&path)).map(|s| s.objects.len()).expect_err("Draco is not decoded");
+    let e = app::load_scene(Some(&path))
+        .map(|s| s.objects.len())
+        .expect_err("Draco is not decoded");
     let msg = format!("{e:#}");
     assert!(
         msg.contains("KHR_draco_mesh_compression") && msg.contains("GearboxAssy.gltf"),
