@@ -4,6 +4,7 @@
 #![warn(unsafe_op_in_unsafe_fn)]
 
 pub mod app;
+pub mod bench;
 pub mod camera;
 pub mod gpu;
 pub mod math;

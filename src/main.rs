@@ -25,6 +25,11 @@ struct Cli {
 enum Command {
     /// Render a glTF scene (or the built-in assembly) to a PNG.
     Render(RenderArgs),
+    /// Measure: accuracy against run time, bounding boxes, ...
+    Bench {
+        #[command(subcommand)]
+        which: BenchCommand,
+    },
     /// Print a scene's counts and per-object bounds.
     Info {
         /// A .gltf or .glb file; the built-in assembly when left out.
@@ -32,6 +37,12 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+}
+
+#[derive(Subcommand)]
+enum BenchCommand {
+    /// Oriented-box volume against a thorough reference, and time per 100,000 vertices.
+    Obb(projtex::bench::obb::Args),
 }
 
 #[derive(clap::Args)]
@@ -80,6 +91,12 @@ struct RenderArgs {
 fn run() -> Result<ExitCode> {
     let cli = Cli::parse();
     match cli.command {
+        Command::Bench { which } => {
+            match which {
+                BenchCommand::Obb(a) => projtex::bench::obb::run(&a)?,
+            }
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Info { scene, json } => {
             let s = app::load_scene(scene.as_deref())?;
             if json {

@@ -1,0 +1,4 @@
+//! Benchmarks: commands that measure and print tables (and write CSV and
+//! plots). Speed goals are checked here, never by timed unit tests.
+
+pub mod obb;
