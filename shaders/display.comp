@@ -1,11 +1,19 @@
 #version 450
 // The display pass: composites the shaded intensity, the enhancement factor
 // and the selection highlight into the 8-bit output image. An intensity is
-// written as the sRGB-encoded gray code value round(255 * i).
+// written as the sRGB-encoded gray code value round(255 * i). With MSAA the
+// samples of a pixel are composited one by one and averaged: the resolve.
 layout(local_size_x = 16, local_size_y = 16, local_size_z = 1) in;
 
+#ifdef MSAA
+layout(set = 0, binding = 0) uniform texture2DMS intensity_texture;
+layout(set = 0, binding = 1) uniform utexture2DMS id_texture;
+const int SAMPLES = 4;
+#else
 layout(set = 0, binding = 0) uniform texture2D intensity_texture;
 layout(set = 0, binding = 1) uniform utexture2D id_texture;
+const int SAMPLES = 1;
+#endif
 layout(set = 0, binding = 2, rgba8) uniform image2D output_image;
 #ifdef ENHANCE
 layout(set = 0, binding = 3, r32f) uniform image2D factor_image;
@@ -23,13 +31,8 @@ layout(std430, push_constant) uniform DisplayPush {
     uvec4 info;      // width, height, reference object id, selection words
 } pc;
 
-void main() {
-    ivec2 at = ivec2(gl_GlobalInvocationID.xy);
-    if (at.x >= int(pc.info.x) || at.y >= int(pc.info.y)) {
-        return;
-    }
-    uint id = texelFetch(id_texture, at, 0).r;
-    vec3 color = (id == 0u) ? pc.background.rgb : vec3(texelFetch(intensity_texture, at, 0).r);
+vec3 shade(uint id, float intensity) {
+    vec3 color = (id == 0u) ? pc.background.rgb : vec3(intensity);
 #ifdef HIGHLIGHT
     uint word = id >> 5u;
     if (id != 0u && word < pc.info.w && (selection.bits[word] & (1u << (id & 31u))) != 0u) {
@@ -38,6 +41,21 @@ void main() {
         color = mix(color, pc.highlight.rgb, amount);
     }
 #endif
+    return color;
+}
+
+void main() {
+    ivec2 at = ivec2(gl_GlobalInvocationID.xy);
+    if (at.x >= int(pc.info.x) || at.y >= int(pc.info.y)) {
+        return;
+    }
+    vec3 color = vec3(0.0);
+    // The third argument is the sample index for a multisampled texture
+    // and the mip level otherwise.
+    for (int s = 0; s < SAMPLES; s++) {
+        color += shade(texelFetch(id_texture, at, s).r, texelFetch(intensity_texture, at, s).r);
+    }
+    color /= float(SAMPLES);
 #ifdef ENHANCE
     color *= imageLoad(factor_image, at).r;
 #endif

@@ -3,9 +3,14 @@
 // 2006). The first pass reads the depth attachment and converts it to
 // linear depth in units of the scene radius; the second blurs that.
 layout(local_size_x = 16, local_size_y = 16, local_size_z = 1) in;
+#include "depth.glsl"
 
 #ifdef FROM_DEPTH
+#ifdef MSAA
+layout(set = 0, binding = 0) uniform texture2DMS src_depth;
+#else
 layout(set = 0, binding = 0) uniform texture2D src_depth;
+#endif
 #else
 layout(set = 0, binding = 0, r32f) uniform image2D src;
 #endif
@@ -16,18 +21,18 @@ layout(std430, push_constant) uniform BlurPush {
     ivec2 axis;      // (1, 0) or (0, 1)
     float sigma;     // pixels
     int radius;      // ceil(3 sigma)
-    float near;      // camera near distance
-    float far;       // background distance, in the same units
+    float w_scale;   // see depth.glsl
+    float w_bias;
+    float far;       // background distance
     float inv_scale; // 1 / scene radius
 } pc;
 
 float load(ivec2 q) {
     q = clamp(q, ivec2(0), pc.size - 1);
 #ifdef FROM_DEPTH
+    // Sample 0 of a multisampled target, level 0 otherwise.
     float d = texelFetch(src_depth, q, 0).r;
-    // Reverse-Z with an infinite far plane: d = near / distance.
-    float z = (d * pc.far > pc.near) ? pc.near / d : pc.far;
-    return z * pc.inv_scale;
+    return scaled_distance(inverse_distance(d, pc.w_scale, pc.w_bias), pc.far, pc.inv_scale);
 #else
     return imageLoad(src, q).r;
 #endif

@@ -10,6 +10,6 @@ layout(set = 0, binding = 0, std140) uniform Camera {
 layout(std430, push_constant) uniform ObjectPush {
     mat4 projector;  // M_id: (V - scene centre, 1) -> (p, t, r, 1)
     vec4 gradient;   // q, f, p, constant gray
-    vec4 levels;     // output range lo, hi; unused, unused
-    uvec4 info;      // object id, transfer mode, transfer layer, texels
+    vec4 levels;     // output range lo, hi; formula (1 = paper listing); unused
+    uvec4 info;      // object id, transfer mode, layer or first curve point, texels or point count
 } obj;

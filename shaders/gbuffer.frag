@@ -20,9 +20,49 @@ layout(set = 0, binding = 1) uniform texture2DArray transfer_texture;
 layout(set = 0, binding = 2) uniform sampler transfer_sampler;
 #endif
 
+#ifdef ANALYTIC_CURVE
+// Control points of every analytically evaluated curve: (x, y, tangent,
+// 1 = linear segment to the next point).
+layout(set = 0, binding = 3, std430) readonly buffer Curves {
+    vec4 points[];
+} curves;
+
+// The monotone cubic Hermite of src/transfer.rs, in f32.
+float curve(uint first, uint count, float x) {
+    vec4 a = curves.points[first];
+    vec4 last = curves.points[first + count - 1u];
+    if (x <= a.x) {
+        return a.y;
+    }
+    if (x >= last.x) {
+        return last.y;
+    }
+    for (uint k = 1u; k < count; k++) {
+        vec4 b = curves.points[first + k];
+        if (x < b.x) {
+            float h = b.x - a.x;
+            float t = (x - a.x) / h;
+            if (a.w > 0.5) {
+                return mix(a.y, b.y, t);
+            }
+            float t2 = t * t;
+            float t3 = t2 * t;
+            float v = (2.0 * t3 - 3.0 * t2 + 1.0) * a.y + (t3 - 2.0 * t2 + t) * h * a.z
+                + (-2.0 * t3 + 3.0 * t2) * b.y + (t3 - t2) * h * b.z;
+            return clamp(v, 0.0, 1.0);
+        }
+        a = b;
+    }
+    return last.y;
+}
+#endif
+
 const uint TRANSFER_NONE = 0u;
 const uint TRANSFER_TEXTURE = 1u;
 const uint TRANSFER_GRAY = 2u;
+const uint TRANSFER_ANALYTIC = 3u;
+// The layer holds the final intensity, levels(ω(γ(p))), baked.
+const uint BAKED_OMEGA = 4u;
 
 void main() {
     float p = v_coord.x;
@@ -32,16 +72,34 @@ void main() {
         i = obj.gradient.w;
     }
 #ifdef TRANSFER
-    else if (mode == TRANSFER_TEXTURE) {
-        // Texel k holds γ(k / (n - 1)): address texel centres so that both
-        // ends of the curve are hit exactly.
+    else if (mode == TRANSFER_TEXTURE || mode == BAKED_OMEGA) {
+        // Texel k holds the value at k / (n - 1): address texel centres so
+        // that both ends are hit exactly.
         float n = float(obj.info.w);
         float u = (clamp(p, 0.0, 1.0) * (n - 1.0) + 0.5) / n;
         i = texture(sampler2DArray(transfer_texture, transfer_sampler), vec3(u, 0.5, float(obj.info.z))).r;
     }
 #endif
-    float w = omega(i, obj.gradient.x, obj.gradient.y, obj.gradient.z);
-    out_intensity = mix(obj.levels.x, obj.levels.y, w);
+#ifdef ANALYTIC_CURVE
+    else if (mode == TRANSFER_ANALYTIC) {
+        i = curve(obj.info.z, obj.info.w, clamp(p, 0.0, 1.0));
+    }
+#endif
+    if (mode == BAKED_OMEGA) {
+        out_intensity = i;
+    } else {
+        float w;
+#ifdef PAPER_LISTING
+        if (obj.levels.z > 0.5) {
+            w = omega_paper_listing(i, obj.gradient.x, obj.gradient.y, obj.gradient.z);
+        } else {
+            w = omega(i, obj.gradient.x, obj.gradient.y, obj.gradient.z);
+        }
+#else
+        w = omega(i, obj.gradient.x, obj.gradient.y, obj.gradient.z);
+#endif
+        out_intensity = mix(obj.levels.x, obj.levels.y, w);
+    }
 
 #ifdef NORMALS
     // Technical models come with inconsistent winding: orient the normal

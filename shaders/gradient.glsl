@@ -22,3 +22,17 @@ float omega(float i, float q, float f, float p) {
     float ramp = (f < 1.0) ? max(m - f, 0.0) / (1.0 - f) : 0.0;
     return min((band + ramp) / q, 1.0);
 }
+
+#ifdef PAPER_LISTING
+// Listing 1 of the paper exactly as printed, for comparison only: it
+// divides by zero at f = 1, jumps at band edges and exceeds 1 (see
+// docs/accuracy.md). Never the default.
+float omega_paper_listing(float i, float q, float f, float p) {
+    float r = 0.5 / (q + 1.0);
+    float ip = pow(i, p);
+    float iq = floor(ip * q) / q + r;
+    float mf = mod(ip, 1.0 / q) * q;
+    mf = step(f, mf) * (mf - f) / (1.0 - f);
+    return mix(iq - r, iq + r, mf);
+}
+#endif

@@ -27,8 +27,13 @@ pub fn load_scene(path: Option<&Path>) -> Result<Scene> {
 pub struct RenderJob {
     pub scene: Option<PathBuf>,
     pub style: Option<PathBuf>,
-    pub extent: [u32; 2],
+    /// Size and precision settings; the selection and labels come from the
+    /// fields below.
+    pub settings: RenderSettings,
     pub orbit: Orbit,
+    /// A camera to use instead of the default framing (its depth convention
+    /// must match `settings.depth`).
+    pub camera: Option<Camera>,
     pub no_edges: bool,
     pub no_unsharp: bool,
     pub validate: bool,
@@ -36,6 +41,7 @@ pub struct RenderJob {
     pub frames: u32,
     pub selection: Selection,
     pub read_gbuffer: bool,
+    pub read_enhance: bool,
 }
 
 impl Default for RenderJob {
@@ -43,8 +49,9 @@ impl Default for RenderJob {
         Self {
             scene: None,
             style: None,
-            extent: [1024, 768],
+            settings: RenderSettings::new([1024, 768]),
             orbit: Orbit::default(),
+            camera: None,
             no_edges: false,
             no_unsharp: false,
             validate: false,
@@ -52,6 +59,16 @@ impl Default for RenderJob {
             frames: 1,
             selection: Selection::default(),
             read_gbuffer: false,
+            read_enhance: false,
+        }
+    }
+}
+
+impl RenderJob {
+    pub fn new(extent: [u32; 2]) -> Self {
+        Self {
+            settings: RenderSettings::new(extent),
+            ..Self::default()
         }
     }
 }
@@ -64,6 +81,9 @@ pub struct RenderReport {
     pub camera: Camera,
     pub image: image::RgbaImage,
     pub gbuffer: Option<GBufferReadback>,
+    pub enhance: Option<Vec<f32>>,
+    /// The point GPU positions were relative to (for reconstructions).
+    pub origin: glam::DVec3,
     /// Per pass, the median GPU time over the frames rendered.
     pub passes: Vec<PassTiming>,
     pub record_ms: f64,
@@ -110,12 +130,17 @@ pub fn render_scene(scene: Scene, mut style: Style, job: &RenderJob) -> Result<R
     let validation = job.validate.then(|| instance.log.clone());
     let device = Device::new(instance, job.device.as_deref())?;
     log::info!("device: {} ({})", device.name, device.driver);
-    let aspect = job.extent[0] as f64 / job.extent[1] as f64;
-    let camera = default_camera(&scene, aspect, job.orbit);
+    let [w, h] = job.settings.extent;
+    let aspect = w as f64 / h as f64;
+    let camera = job.camera.unwrap_or_else(|| {
+        let mut c = default_camera(&scene, aspect, job.orbit);
+        c.depth = job.settings.depth;
+        c
+    });
     let settings = RenderSettings {
-        extent: job.extent,
         selection: job.selection.clone(),
         label_objects: job.validate,
+        ..job.settings.clone()
     };
     let mut renderer =
         Renderer::new(&device, &scene, &resolved, &style, settings).context("setting up the renderer")?;
@@ -126,9 +151,11 @@ pub fn render_scene(scene: Scene, mut style: Style, job: &RenderJob) -> Result<R
     let mut total = Vec::new();
     let mut last = None;
     for k in 0..frames {
+        let final_frame = k + 1 == frames;
         let req = FrameRequest {
-            output: k + 1 == frames,
-            gbuffer: job.read_gbuffer && k + 1 == frames,
+            output: final_frame,
+            gbuffer: job.read_gbuffer && final_frame,
+            enhance: job.read_enhance && final_frame,
         };
         let out = renderer.render(&scene, &camera, req).context("rendering a frame")?;
         names = out.passes.iter().map(|p| p.name).collect();
@@ -152,6 +179,7 @@ pub fn render_scene(scene: Scene, mut style: Style, job: &RenderJob) -> Result<R
         })
         .collect();
     let images = renderer.image_names();
+    let origin = renderer.origin();
     let (dev_name, driver) = (device.name.clone(), device.driver.clone());
     drop(renderer);
     drop(device);
@@ -161,6 +189,8 @@ pub fn render_scene(scene: Scene, mut style: Style, job: &RenderJob) -> Result<R
         camera,
         image: last.image.context("the last frame reads the output back")?,
         gbuffer: last.gbuffer,
+        enhance: last.enhance,
+        origin,
         passes,
         record_ms: median(&record),
         frame_ms: median(&total),

@@ -9,6 +9,19 @@
 
 use glam::{DMat4, DVec3, DVec4};
 
+/// How depth is stored. Both keep a value affine in 1 / distance.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum DepthConvention {
+    /// 1 at the near plane, 0 at infinity (no far plane); cleared to 0,
+    /// compared with GREATER.
+    #[default]
+    Reverse,
+    /// 0 at the near plane, 1 at the far plane; cleared to 1, compared with
+    /// LESS. Kept for comparison: float precision piles up near 0, where
+    /// perspective needs it least.
+    Standard,
+}
+
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Camera {
     pub eye: DVec3,
@@ -17,6 +30,9 @@ pub struct Camera {
     /// Vertical field of view in radians.
     pub fov_y: f64,
     pub near: f64,
+    /// Far plane distance; used by [`DepthConvention::Standard`] only.
+    pub far: f64,
+    pub depth: DepthConvention,
 }
 
 /// An orbit description used by the CLI: angles in degrees around the
@@ -97,6 +113,8 @@ impl Camera {
             up,
             fov_y,
             near: (dist - radius).max(dist * 1e-4),
+            far: (dist + radius) * 2.0,
+            depth: DepthConvention::Reverse,
         }
     }
 
@@ -142,6 +160,7 @@ impl Camera {
             self.target += shift;
             self.eye += shift;
             self.near = (lo.z * 0.9).max(dist * 1e-4);
+            self.far = hi.z * 2.0;
         }
         self
     }
@@ -151,16 +170,43 @@ impl Camera {
         DMat4::look_at_rh(self.eye - origin, self.target - origin, self.up)
     }
 
-    /// Reverse-Z infinite perspective for Vulkan clip space (y down, depth
-    /// in [0, 1], 1 at the near plane, 0 at infinity).
+    /// Perspective for Vulkan clip space (y down, depth in [0, 1]): with
+    /// reverse-Z, 1 at the near plane and 0 at infinity; with standard Z,
+    /// 0 at the near plane and 1 at the far plane.
     pub fn projection(&self, aspect: f64) -> DMat4 {
         let f = 1.0 / (self.fov_y * 0.5).tan();
+        let (a, b) = match self.depth {
+            DepthConvention::Reverse => (0.0, self.near),
+            DepthConvention::Standard => {
+                let (n, fa) = (self.near, self.far);
+                (-fa / (fa - n), -fa * n / (fa - n))
+            }
+        };
         DMat4::from_cols(
             DVec4::new(f / aspect, 0.0, 0.0, 0.0),
             DVec4::new(0.0, -f, 0.0, 0.0),
-            DVec4::new(0.0, 0.0, 0.0, -1.0),
-            DVec4::new(0.0, 0.0, self.near, 0.0),
+            DVec4::new(0.0, 0.0, a, -1.0),
+            DVec4::new(0.0, 0.0, b, 0.0),
         )
+    }
+
+    /// (w_scale, w_bias) with 1 / distance = depth · w_scale + w_bias.
+    pub fn inverse_distance_params(&self) -> (f64, f64) {
+        match self.depth {
+            DepthConvention::Reverse => (1.0 / self.near, 0.0),
+            DepthConvention::Standard => {
+                let (n, f) = (self.near, self.far);
+                (-(f - n) / (f * n), 1.0 / n)
+            }
+        }
+    }
+
+    /// The depth value of empty pixels.
+    pub fn clear_depth(&self) -> f32 {
+        match self.depth {
+            DepthConvention::Reverse => 0.0,
+            DepthConvention::Standard => 1.0,
+        }
     }
 
     pub fn view_projection(&self, origin: DVec3, aspect: f64) -> DMat4 {
@@ -214,6 +260,25 @@ mod tests {
         let back = c.unproject(origin, size, px as u32, py as u32, ndc.z);
         // Same depth, pixel-centre snapped: within a pixel's footprint.
         assert!((back - world).length() < 0.05, "{back:?}");
+    }
+
+    #[test]
+    fn both_conventions_store_an_affine_function_of_inverse_distance() {
+        for depth in [DepthConvention::Reverse, DepthConvention::Standard] {
+            let c = Camera {
+                depth,
+                ..Camera::framing(DVec3::ZERO, 1.0, DVec3::Y, 1.0, Orbit::default())
+            };
+            let vp = c.view_projection(DVec3::ZERO, 1.0);
+            let (ws, wb) = c.inverse_distance_params();
+            let fwd = (c.target - c.eye).normalize();
+            for dist in [c.near, c.near * 1.5, (c.near + c.far) * 0.5, c.far * 0.99] {
+                let p = vp * (c.eye + fwd * dist).extend(1.0);
+                let d = p.z / p.w;
+                assert!((0.0..=1.0).contains(&d), "{depth:?} {d}");
+                assert!(((d * ws + wb) * dist - 1.0).abs() < 1e-9, "{depth:?} at {dist}");
+            }
+        }
     }
 
     #[test]

@@ -145,7 +145,7 @@ fn run() -> Result<ExitCode> {
             let job = RenderJob {
                 scene: a.scene.clone(),
                 style: a.style.clone(),
-                extent: [a.width, a.height],
+                settings: projtex::render::RenderSettings::new([a.width, a.height]),
                 orbit: a.camera.unwrap_or_default(),
                 no_edges: a.no_edges,
                 no_unsharp: a.no_unsharp,
@@ -153,7 +153,7 @@ fn run() -> Result<ExitCode> {
                 device: a.device.clone(),
                 frames: a.frames,
                 selection,
-                read_gbuffer: false,
+                ..RenderJob::default()
             };
             let report = app::render(&job)?;
             projtex::output::write_png(&a.out, &report.image).map_err(anyhow::Error::msg)?;

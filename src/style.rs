@@ -5,7 +5,7 @@
 //! ```json
 //! {
 //!   "defaults": {
-//!     "gradient": { "q": 6, "f": 0.6, "p": 1.0, "levels": [0.25, 1.0] },
+//!     "gradient": { "q": 6, "f": 0.6, "p": 1.0, "levels": [0.25, 1.0], "formula": "canonical" },
 //!     "transfer": "none",
 //!     "projector": { "direction": "oobb", "symmetric": false, "scale": 1.0 }
 //!   },
@@ -29,7 +29,7 @@ use std::path::{Path, PathBuf};
 use glam::DVec3;
 use serde_json::Value;
 
-use crate::math::gradient::GradientParams;
+use crate::math::gradient::{Formula, GradientParams};
 use crate::math::projector::{extent_along, Projector};
 use crate::scene::{Object, Scene};
 use crate::transfer::{check_curve, Interpolation, TransferFn, DEFAULT_TEXELS};
@@ -61,6 +61,7 @@ pub struct ObjectStyle {
     pub f: Option<f64>,
     pub p: Option<f64>,
     pub levels: Option<[f64; 2]>,
+    pub formula: Option<Formula>,
     pub transfer: Option<TransferFn>,
     pub direction: Option<DirectionSource>,
     pub symmetric: Option<bool>,
@@ -75,7 +76,7 @@ impl ObjectStyle {
         macro_rules! take {
             ($($f:ident),*) => { $( if o.$f.is_some() { self.$f = o.$f.clone(); } )* };
         }
-        take!(q, f, p, levels, transfer, direction, symmetric, scale, anchor, visible);
+        take!(q, f, p, levels, formula, transfer, direction, symmetric, scale, anchor, visible);
     }
 }
 
@@ -137,6 +138,7 @@ impl Default for Style {
                 f: Some(0.0),
                 p: Some(1.0),
                 levels: Some([0.3, 1.0]),
+                formula: Some(Formula::Canonical),
                 transfer: Some(TransferFn::None),
                 direction: Some(DirectionSource::Oobb),
                 symmetric: Some(false),
@@ -181,7 +183,12 @@ pub struct FeatureSet {
 impl FeatureSet {
     /// The f64 reference intensity of a world-space point on this object.
     pub fn intensity(&self, transfers: &[TransferFn], v: DVec3) -> f64 {
-        let p = self.projector.project(v).x;
+        self.intensity_of_coordinate(transfers, self.projector.project(v).x)
+    }
+
+    /// The f64 reference intensity at projected coordinate `p`:
+    /// levels(ω(γ(p))).
+    pub fn intensity_of_coordinate(&self, transfers: &[TransferFn], p: f64) -> f64 {
         let i = transfers[self.transfer].eval(p);
         let w = crate::math::gradient::omega_f64(i, &self.gradient);
         self.levels[0] + (self.levels[1] - self.levels[0]) * w
@@ -407,7 +414,19 @@ impl Reader<'_> {
     fn object_style(&self, n: &Node) -> Result<ObjectStyle, StyleError> {
         let mut s = ObjectStyle::default();
         if let Some(g) = n.get("gradient") {
-            g.keys(self, &["q", "f", "p", "levels"])?;
+            g.keys(self, &["q", "f", "p", "levels", "formula"])?;
+            if let Some(fm) = g.get("formula") {
+                s.formula = Some(match fm.string(self)? {
+                    "canonical" => Formula::Canonical,
+                    "paper-listing" => Formula::PaperListing,
+                    other => {
+                        return Err(self.err(
+                            &fm.path,
+                            &format!("unknown formula {other:?}: expected \"canonical\" or \"paper-listing\""),
+                        ))
+                    }
+                });
+            }
             if let Some(q) = g.get("q") {
                 let v = q.number(self)?;
                 GradientParams::new(v, 0.0, 1.0).map_err(|e| self.err(&q.path, &e.to_string()))?;

@@ -131,7 +131,7 @@ fn eval_curve(pts: &[[f64; 2]], interp: Interpolation, x: f64) -> f64 {
 
 /// Fritsch–Carlson tangents: zero at local extrema, limited elsewhere so
 /// each segment stays monotone.
-fn monotone_tangents(pts: &[[f64; 2]]) -> Vec<f64> {
+pub fn monotone_tangents(pts: &[[f64; 2]]) -> Vec<f64> {
     let n = pts.len();
     let delta: Vec<f64> = pts
         .windows(2)

@@ -16,10 +16,9 @@ use common::assert_validation_clean;
 
 fn job(extent: [u32; 2]) -> RenderJob {
     RenderJob {
-        extent,
         validate: true,
         read_gbuffer: true,
-        ..RenderJob::default()
+        ..RenderJob::new(extent)
     }
 }
 
@@ -68,8 +67,8 @@ fn compare_with_reference(r: &RenderReport) -> Comparison {
                 continue;
             }
             let obj = &r.scene.objects[id as usize - 1];
-            let rel = r.camera.unproject(r.scene.centre, g.extent, x, y, g.depth[k] as f64);
-            let world = r.scene.centre + rel;
+            let rel = r.camera.unproject(r.origin, g.extent, x, y, g.depth[k] as f64);
+            let world = r.origin + rel;
             // The id is right: the point lies on (inside the box of) its object.
             let pad = obj.aabb.size().max_element() * 1e-3 + r.scene.radius() * 1e-5;
             assert!(
@@ -232,9 +231,8 @@ fn editing_a_curve_uploads_only_its_layer() {
     let log = instance.log.clone();
     let device = Device::new(instance, None).unwrap();
     let settings = RenderSettings {
-        extent: [64, 48],
-        selection: Selection::default(),
         label_objects: true,
+        ..RenderSettings::new([64, 48])
     };
     let mut r = Renderer::new(&device, &scene, &resolved, &style, settings).unwrap();
     let arr = r.transfer_array().expect("two curves need the array");

@@ -80,10 +80,9 @@ fn shared_models_load_render_and_show_their_objects() {
         let path = dir.join(m.file);
         let job = RenderJob {
             scene: Some(path.clone()),
-            extent: m.extent,
             validate: true,
             read_gbuffer: true,
-            ..RenderJob::default()
+            ..RenderJob::new(m.extent)
         };
         let r = app::render(&job).unwrap_or_else(|e| panic!("{}: {e:#}", path.display()));
         let s = &r.scene.stats;

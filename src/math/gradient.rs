@@ -9,6 +9,16 @@
 //! `q = 0` means "no quantisation": ω(i) = clamp(i, 0, 1)^p. The GLSL twin
 //! of these functions lives in `shaders/gradient.glsl`; keep them in step.
 
+/// Which formula evaluates ω.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Formula {
+    /// The canonical reading above.
+    #[default]
+    Canonical,
+    /// The paper's Listing 1 exactly as printed, for comparison only.
+    PaperListing,
+}
+
 /// Parameters of the gradient function, validated by [`GradientParams::new`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GradientParams {
@@ -18,6 +28,7 @@ pub struct GradientParams {
     pub f: f64,
     /// Exponent applied to the input, > 0.
     pub p: f64,
+    pub formula: Formula,
 }
 
 /// The largest band count accepted: beyond it f32 band edges are closer
@@ -36,7 +47,12 @@ pub enum GradientError {
 
 impl GradientParams {
     /// A plain linear gradient: no bands, exponent 1.
-    pub const LINEAR: Self = Self { q: 0, f: 0.0, p: 1.0 };
+    pub const LINEAR: Self = Self {
+        q: 0,
+        f: 0.0,
+        p: 1.0,
+        formula: Formula::Canonical,
+    };
 
     /// Checks every parameter; `q` comes in as a number so that a style file's
     /// `2.5` or `-1` can be rejected with the value the user wrote.
@@ -50,12 +66,24 @@ impl GradientParams {
         if !(p.is_finite() && p > 0.0) {
             return Err(GradientError::Power(p));
         }
-        Ok(Self { q: q as u32, f, p })
+        Ok(Self {
+            q: q as u32,
+            f,
+            p,
+            formula: Formula::Canonical,
+        })
     }
 }
 
-/// The f64 reference of ω.
+/// The f64 reference of ω, in the formula the parameters name.
 pub fn omega_f64(i: f64, g: &GradientParams) -> f64 {
+    match g.formula {
+        Formula::Canonical => canonical_f64(i, g),
+        Formula::PaperListing => listing_f64(i, g.q as f64, g.f, g.p),
+    }
+}
+
+fn canonical_f64(i: f64, g: &GradientParams) -> f64 {
     let c = if i.is_nan() { 0.0 } else { i.clamp(0.0, 1.0) };
     let ip = if c <= 0.0 { 0.0 } else { c.powf(g.p) };
     if g.q == 0 {
@@ -94,6 +122,42 @@ pub fn omega_f32(i: f32, q: f32, f: f32, p: f32) -> f32 {
     ((band + ramp) / q).min(1.0)
 }
 
+// GLSL's mod, step and mix, for the listing as printed.
+fn glsl_mod(x: f64, y: f64) -> f64 {
+    x - y * (x / y).floor()
+}
+
+fn step(edge: f64, x: f64) -> f64 {
+    if x < edge {
+        0.0
+    } else {
+        1.0
+    }
+}
+
+/// Listing 1 of the paper exactly as printed, in f64 (see
+/// `docs/accuracy.md` for what it does at the extreme cases).
+pub fn listing_f64(i: f64, q: f64, f: f64, p: f64) -> f64 {
+    let r = 0.5 / (q + 1.0);
+    let ip = i.powf(p);
+    let iq = (ip * q).floor() / q + r;
+    let mf = glsl_mod(ip, 1.0 / q) * q;
+    let mf = step(f, mf) * (mf - f) / (1.0 - f);
+    (iq - r) * (1.0 - mf) + (iq + r) * mf
+}
+
+/// Listing 1 as printed, in f32: the mirror of `omega_paper_listing` in
+/// `shaders/gradient.glsl`.
+pub fn listing_f32(i: f32, q: f32, f: f32, p: f32) -> f32 {
+    let r = 0.5 / (q + 1.0);
+    let ip = i.powf(p);
+    let iq = (ip * q).floor() / q + r;
+    let y = 1.0 / q;
+    let mf = (ip - y * (ip / y).floor()) * q;
+    let mf = (if mf < f { 0.0 } else { 1.0 }) * (mf - f) / (1.0 - f);
+    (iq - r) * (1.0 - mf) + (iq + r) * mf
+}
+
 /// Distance of the input `i` from the nearest band edge, measured in the
 /// quantised coordinate `x = i^p · q` (so 0.5 is the farthest possible).
 /// Where the fade step is 1 (hard bands) ω jumps by 1/q at an edge, so a
@@ -112,7 +176,12 @@ mod tests {
     use super::*;
 
     fn g(q: u32, f: f64, p: f64) -> GradientParams {
-        GradientParams { q, f, p }
+        GradientParams {
+            q,
+            f,
+            p,
+            formula: Formula::Canonical,
+        }
     }
 
     #[test]

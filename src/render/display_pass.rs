@@ -132,12 +132,14 @@ impl DisplayPass {
             w = w.buffer(s, 4, vk::DescriptorType::STORAGE_BUFFER, b.raw);
         }
         w.submit(device);
-        let spirv = match (factor.is_some(), selection.is_some()) {
-            (false, false) => shaders::DISPLAY,
-            (true, false) => shaders::DISPLAY_ENHANCE,
-            (false, true) => shaders::DISPLAY_HIGHLIGHT,
-            (true, true) => shaders::DISPLAY_ENHANCE_HIGHLIGHT,
-        };
+        let spirv = shaders::variant(
+            "display",
+            &shaders::features(&[
+                ("ENHANCE", factor.is_some()),
+                ("HIGHLIGHT", selection.is_some()),
+                ("MSAA", targets.multisampled()),
+            ]),
+        );
         let pipeline = pipeline::compute_pipeline(device, &layout, spirv, "display pipeline")?;
         let reference = sel_in.reference.unwrap_or(0);
         let bg = settings.background.map(|c| c as f32);

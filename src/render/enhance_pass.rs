@@ -27,7 +27,9 @@ const COLOR_READ: vk::ImageLayout = vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL;
 /// Depth in the view and scene terms the shaders need.
 #[derive(Clone, Copy, Debug)]
 pub struct DepthFrame {
-    pub near: f32,
+    /// 1 / distance = depth · w_scale + w_bias (see shaders/depth.glsl).
+    pub w_scale: f32,
+    pub w_bias: f32,
     /// Distance at which background pixels are placed for the blur.
     pub far: f32,
     pub inv_scale: f32,
@@ -82,6 +84,7 @@ impl EnhancePass {
             return Ok(None);
         }
         let extent = targets.extent;
+        let msaa = targets.multisampled();
         let blur = if unsharp.enabled {
             Some(Blur::new(device, targets, unsharp)?)
         } else {
@@ -119,11 +122,10 @@ impl EnhancePass {
             w = w.image(s, 4, STORAGE, b.vertical.view, vk::ImageLayout::GENERAL);
         }
         w.submit(device);
-        let spirv = match (edges.enabled, unsharp.enabled) {
-            (true, false) => shaders::ENHANCE_EDGES,
-            (false, true) => shaders::ENHANCE_UNSHARP,
-            _ => shaders::ENHANCE_EDGES_UNSHARP,
-        };
+        let spirv = shaders::variant(
+            "enhance",
+            &shaders::features(&[("EDGES", edges.enabled), ("UNSHARP", unsharp.enabled), ("MSAA", msaa)]),
+        );
         let pipeline = pipeline::compute_pipeline(device, &layout, spirv, "enhance pipeline")?;
         Ok(Some(Self {
             blur,
@@ -163,7 +165,8 @@ impl EnhancePass {
             depth_threshold: self.edges.depth_threshold as f32,
             strength: self.edges.strength as f32,
             lambda: self.lambda,
-            near: depth.near,
+            w_scale: depth.w_scale,
+            w_bias: depth.w_bias,
             far: depth.far,
             inv_scale: depth.inv_scale,
             id_edges: self.edges.object_id as u32,
@@ -214,10 +217,18 @@ impl Blur {
             from_depth: pipeline::compute_pipeline(
                 device,
                 &layouts[0],
-                shaders::BLUR_FROM_DEPTH,
+                shaders::variant(
+                    "blur",
+                    &shaders::features(&[("FROM_DEPTH", true), ("MSAA", targets.multisampled())]),
+                ),
                 "blur from depth pipeline",
             )?,
-            from_image: pipeline::compute_pipeline(device, &layouts[1], shaders::BLUR_IMAGE, "blur image pipeline")?,
+            from_image: pipeline::compute_pipeline(
+                device,
+                &layouts[1],
+                shaders::variant("blur", &[]),
+                "blur image pipeline",
+            )?,
             layouts,
             sets,
             _set_layouts: [l_depth, l_image],
@@ -237,7 +248,8 @@ impl Blur {
             axis: [1, 0],
             sigma,
             radius: (3.0 * sigma).ceil() as i32,
-            near: depth.near,
+            w_scale: depth.w_scale,
+            w_bias: depth.w_bias,
             far: depth.far,
             inv_scale: depth.inv_scale,
         };

@@ -13,8 +13,9 @@ use crate::shaders;
 
 use super::geometry::Geometry;
 use super::gpu_types::ObjectPush;
-use super::targets::{GBufferTargets, DEPTH_FORMAT, ID_FORMAT, INTENSITY_FORMAT, NORMAL_FORMAT};
+use super::targets::{GBufferTargets, DEPTH_FORMAT, ID_FORMAT, NORMAL_FORMAT};
 use super::transfer_array::TransferArray;
+use crate::camera::DepthConvention;
 
 pub struct GBufferPass {
     pub render_pass: RenderPass,
@@ -25,6 +26,7 @@ pub struct GBufferPass {
     _set_layout: DescriptorSetLayout,
     color_count: usize,
     extent: [u32; 2],
+    clear_depth: f32,
     device: Arc<Device>,
 }
 
@@ -37,9 +39,12 @@ impl GBufferPass {
         targets: &GBufferTargets,
         camera: &Buffer,
         transfer: Option<&TransferArray>,
+        curves: Option<&Buffer>,
+        paper_listing: bool,
+        depth: DepthConvention,
     ) -> Result<Self, GpuError> {
         let normals = targets.normal.is_some();
-        let render_pass = create_render_pass(device, normals)?;
+        let render_pass = create_render_pass(device, targets, depth)?;
         let mut views: Vec<vk::ImageView> = targets.colors().iter().map(|i| i.view).collect();
         views.push(targets.depth.view);
         let fb_info = vk::FramebufferCreateInfo::default()
@@ -87,15 +92,21 @@ impl GBufferPass {
                 )
                 .sampler(set, 2, t.sampler.raw);
         }
+        if let Some(c) = curves {
+            writes = writes.buffer(set, 3, vk::DescriptorType::STORAGE_BUFFER, c.raw);
+        }
         writes.submit(device);
-        let frag = match (transfer.is_some(), normals) {
-            (false, false) => shaders::GBUFFER_FRAG,
-            (true, false) => shaders::GBUFFER_FRAG_TRANSFER,
-            (false, true) => shaders::GBUFFER_FRAG_NORMALS,
-            (true, true) => shaders::GBUFFER_FRAG_TRANSFER_NORMALS,
-        };
+        let frag = shaders::variant(
+            "gbuffer_frag",
+            &shaders::features(&[
+                ("TRANSFER", transfer.is_some()),
+                ("NORMALS", normals),
+                ("PAPER_LISTING", paper_listing),
+                ("ANALYTIC_CURVE", curves.is_some()),
+            ]),
+        );
         let color_count = targets.colors().len();
-        let pipeline = create_pipeline(device, &render_pass, &layout, frag, color_count, targets.extent)?;
+        let pipeline = create_pipeline(device, &render_pass, &layout, frag, targets, depth)?;
         Ok(Self {
             render_pass,
             framebuffer,
@@ -105,6 +116,10 @@ impl GBufferPass {
             _set_layout: set_layout,
             color_count,
             extent: targets.extent,
+            clear_depth: match depth {
+                DepthConvention::Reverse => 0.0,
+                DepthConvention::Standard => 1.0,
+            },
             device: device.clone(),
         })
     }
@@ -133,9 +148,11 @@ impl GBufferPass {
         clears.push(vk::ClearValue {
             color: vk::ClearColorValue { uint32: [0; 4] },
         });
-        // Reverse-Z: the far end is 0.
         clears.push(vk::ClearValue {
-            depth_stencil: vk::ClearDepthStencilValue { depth: 0.0, stencil: 0 },
+            depth_stencil: vk::ClearDepthStencilValue {
+                depth: self.clear_depth,
+                stencil: 0,
+            },
         });
         let begin = vk::RenderPassBeginInfo::default()
             .render_pass(self.render_pass.raw)
@@ -188,25 +205,30 @@ impl GBufferPass {
     }
 }
 
-fn create_render_pass(device: &Arc<Device>, normals: bool) -> Result<RenderPass, GpuError> {
+fn create_render_pass(
+    device: &Arc<Device>,
+    targets: &GBufferTargets,
+    _depth: DepthConvention,
+) -> Result<RenderPass, GpuError> {
+    let samples = targets.samples;
     let color = |format| {
         vk::AttachmentDescription::default()
             .format(format)
-            .samples(vk::SampleCountFlags::TYPE_1)
+            .samples(samples)
             .load_op(vk::AttachmentLoadOp::CLEAR)
             .store_op(vk::AttachmentStoreOp::STORE)
             .initial_layout(vk::ImageLayout::UNDEFINED)
             .final_layout(vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL)
     };
-    let mut attachments = vec![color(INTENSITY_FORMAT)];
-    if normals {
+    let mut attachments = vec![color(targets.intensity.desc.format)];
+    if targets.normal.is_some() {
         attachments.push(color(NORMAL_FORMAT));
     }
     attachments.push(color(ID_FORMAT));
     attachments.push(
         vk::AttachmentDescription::default()
             .format(DEPTH_FORMAT)
-            .samples(vk::SampleCountFlags::TYPE_1)
+            .samples(samples)
             .load_op(vk::AttachmentLoadOp::CLEAR)
             .store_op(vk::AttachmentStoreOp::STORE)
             .stencil_load_op(vk::AttachmentLoadOp::DONT_CARE)
@@ -272,10 +294,12 @@ fn create_pipeline(
     render_pass: &RenderPass,
     layout: &PipelineLayout,
     frag_spirv: &[u8],
-    color_count: usize,
-    extent: [u32; 2],
+    targets: &GBufferTargets,
+    depth_convention: DepthConvention,
 ) -> Result<Pipeline, GpuError> {
-    let vert = pipeline::shader_module(device, shaders::GBUFFER_VERT, "gbuffer vertex shader")?;
+    let extent = targets.extent;
+    let color_count = targets.colors().len();
+    let vert = pipeline::shader_module(device, shaders::variant("gbuffer_vert", &[]), "gbuffer vertex shader")?;
     let frag = pipeline::shader_module(device, frag_spirv, "gbuffer fragment shader")?;
     let stages = [
         vk::PipelineShaderStageCreateInfo::default()
@@ -341,12 +365,16 @@ fn create_pipeline(
         .cull_mode(vk::CullModeFlags::NONE)
         .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
         .line_width(1.0);
-    let multisample =
-        vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(vk::SampleCountFlags::TYPE_1);
+    // One fragment shader invocation per pixel (no sample shading): the
+    // gradient is evaluated at the pixel centre, coverage is per sample.
+    let multisample = vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(targets.samples);
     let depth = vk::PipelineDepthStencilStateCreateInfo::default()
         .depth_test_enable(true)
         .depth_write_enable(true)
-        .depth_compare_op(vk::CompareOp::GREATER);
+        .depth_compare_op(match depth_convention {
+            DepthConvention::Reverse => vk::CompareOp::GREATER,
+            DepthConvention::Standard => vk::CompareOp::LESS,
+        });
     let blend_attachments: Vec<_> = (0..color_count)
         .map(|_| {
             vk::PipelineColorBlendAttachmentState::default()

@@ -3,6 +3,7 @@
 use std::sync::Arc;
 
 use ash::vk;
+use glam::DVec3;
 
 use crate::gpu::barrier::Access;
 use crate::gpu::commands::CommandContext;
@@ -16,10 +17,21 @@ pub struct Geometry {
 }
 
 impl Geometry {
-    pub fn upload(device: &Arc<Device>, ctx: &CommandContext, scene: &Scene) -> Result<Self, GpuError> {
+    /// Uploads the scene with positions relative to `origin` (the scene
+    /// centre unless a comparison asks for plain world coordinates).
+    pub fn upload(device: &Arc<Device>, ctx: &CommandContext, scene: &Scene, origin: DVec3) -> Result<Self, GpuError> {
         let v = vk::BufferUsageFlags::VERTEX_BUFFER;
+        let moved: Vec<[f32; 3]>;
+        let positions: &[[f32; 3]] = if origin == scene.centre {
+            &scene.positions
+        } else {
+            moved = (0..scene.positions.len() as u32)
+                .map(|k| (scene.world_position(k) - origin).as_vec3().to_array())
+                .collect();
+            &moved
+        };
         let parts: [(&[u8], vk::BufferUsageFlags, &str); 3] = [
-            (bytemuck::cast_slice(&scene.positions), v, "vertex positions"),
+            (bytemuck::cast_slice(positions), v, "vertex positions"),
             (bytemuck::cast_slice(&scene.normals), v, "vertex normals"),
             (
                 bytemuck::cast_slice(&scene.indices),

@@ -24,15 +24,19 @@ pub struct ObjectPush {
     pub projector: [[f32; 4]; 4],
     /// q, f, p, constant gray.
     pub gradient: [f32; 4],
-    /// Output range lo, hi; two unused.
+    /// Output range lo, hi; formula (1 = the paper's listing); unused.
     pub levels: [f32; 4],
-    /// Object id, transfer mode, transfer layer, texels per layer.
+    /// Object id, transfer mode, layer or first curve point, texels or
+    /// curve point count.
     pub info: [u32; 4],
 }
 
 pub const TRANSFER_NONE: u32 = 0;
 pub const TRANSFER_TEXTURE: u32 = 1;
 pub const TRANSFER_GRAY: u32 = 2;
+pub const TRANSFER_ANALYTIC: u32 = 3;
+/// The layer holds the whole intensity, levels(ω(γ(p))).
+pub const BAKED_OMEGA: u32 = 4;
 
 /// `BlurPush` in shaders/enhance_blur.comp (std430).
 #[repr(C)]
@@ -42,7 +46,8 @@ pub struct BlurPush {
     pub axis: [i32; 2],
     pub sigma: f32,
     pub radius: i32,
-    pub near: f32,
+    pub w_scale: f32,
+    pub w_bias: f32,
     pub far: f32,
     pub inv_scale: f32,
 }
@@ -56,10 +61,19 @@ pub struct EnhancePush {
     pub depth_threshold: f32,
     pub strength: f32,
     pub lambda: f32,
-    pub near: f32,
+    pub w_scale: f32,
+    pub w_bias: f32,
     pub far: f32,
     pub inv_scale: f32,
     pub id_edges: u32,
+}
+
+/// `EvalPush` in shaders/omega_eval.comp (std430).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct EvalPush {
+    pub count: u32,
+    pub formula: u32,
 }
 
 /// `DisplayPush` in shaders/display.comp (std430).
@@ -76,7 +90,7 @@ const _: () = {
     assert!(std::mem::size_of::<CameraUniform>() == 96);
     assert!(std::mem::size_of::<ObjectPush>() == 112);
     assert!(std::mem::size_of::<ObjectPush>() <= MAX_PUSH_CONSTANT_BYTES);
-    assert!(std::mem::size_of::<BlurPush>() == 36);
-    assert!(std::mem::size_of::<EnhancePush>() == 40);
+    assert!(std::mem::size_of::<BlurPush>() == 40);
+    assert!(std::mem::size_of::<EnhancePush>() == 44);
     assert!(std::mem::size_of::<DisplayPush>() == 48);
 };

@@ -8,7 +8,10 @@ pub mod geometry;
 pub mod gpu_types;
 pub mod half;
 pub mod renderer;
+pub mod settings;
 pub mod targets;
 pub mod transfer_array;
+pub mod transfer_plan;
 
-pub use renderer::{FrameOutput, FrameRequest, PassTiming, RenderSettings, Renderer};
+pub use renderer::{FrameOutput, FrameRequest, PassTiming, Renderer};
+pub use settings::RenderSettings;

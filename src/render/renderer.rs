@@ -15,29 +15,26 @@ use crate::scene::Scene;
 use crate::style::{Resolved, Style};
 use crate::transfer::TransferFn;
 
-use super::display_pass::{DisplayPass, Selection};
+use super::display_pass::DisplayPass;
 use super::enhance_pass::{DepthFrame, EnhancePass};
 use super::gbuffer_pass::GBufferPass;
 use super::geometry::Geometry;
-use super::gpu_types::{CameraUniform, ObjectPush, TRANSFER_GRAY, TRANSFER_NONE, TRANSFER_TEXTURE};
+use super::gpu_types::{CameraUniform, ObjectPush};
 use super::half::f16_to_f32;
+use super::settings::{IntensityFormat, Origin, RenderSettings};
 use super::targets::GBufferTargets;
 use super::transfer_array::TransferArray;
-
-#[derive(Clone, Debug)]
-pub struct RenderSettings {
-    pub extent: [u32; 2],
-    pub selection: Selection,
-    /// Wrap each object's draws in a debug label (for captures; it costs
-    /// two calls per object, so benchmarks leave it off).
-    pub label_objects: bool,
-}
+use super::transfer_plan::TransferPlan;
+use crate::math::gradient::Formula;
+use glam::DVec3;
 
 /// What to read back after a frame.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct FrameRequest {
     pub output: bool,
     pub gbuffer: bool,
+    /// The enhancement factor per pixel (1 = untouched).
+    pub enhance: bool,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -62,6 +59,7 @@ pub struct FrameOutput {
     pub passes: Vec<PassTiming>,
     pub image: Option<image::RgbaImage>,
     pub gbuffer: Option<GBufferReadback>,
+    pub enhance: Option<Vec<f32>>,
     /// Wall-clock time to record the command buffer.
     pub record_ms: f64,
     /// Wall-clock time from submission to the fence.
@@ -73,6 +71,7 @@ struct Readbacks {
     intensity: Buffer,
     ids: Buffer,
     depth: Buffer,
+    factor: Buffer,
 }
 
 pub struct Renderer {
@@ -81,8 +80,11 @@ pub struct Renderer {
     geometry: Geometry,
     camera: Buffer,
     transfer: Option<TransferArray>,
-    /// Layer of each resolved transfer function, if it has one.
-    transfer_layers: Vec<Option<u32>>,
+    /// Bound in the G-buffer descriptor set; owned here so it lives as long.
+    _curves: Option<Buffer>,
+    plan: TransferPlan,
+    /// What positions and matrices are relative to on the GPU.
+    origin: DVec3,
     targets: GBufferTargets,
     gbuffer: GBufferPass,
     enhance: Option<EnhancePass>,
@@ -94,25 +96,22 @@ pub struct Renderer {
     device: Arc<Device>,
 }
 
-/// The push constants of every object: F_id composed for the GPU.
-pub fn object_pushes(scene: &Scene, resolved: &Resolved, layers: &[Option<u32>], texels: u32) -> Vec<ObjectPush> {
+/// The push constants of every object: F_id composed for the GPU, with
+/// positions relative to `origin`.
+pub fn object_pushes(scene: &Scene, resolved: &Resolved, plan: &TransferPlan, origin: DVec3) -> Vec<ObjectPush> {
     scene
         .objects
         .iter()
         .zip(&resolved.features)
-        .map(|(obj, f)| {
+        .zip(&plan.per_feature)
+        .map(|((obj, f), m)| {
             let g = &f.gradient;
-            let t = &resolved.transfers[f.transfer];
-            let (mode, layer, gray) = match (t, layers[f.transfer]) {
-                (TransferFn::Gray(v), _) => (TRANSFER_GRAY, 0, *v as f32),
-                (_, Some(l)) => (TRANSFER_TEXTURE, l, 0.0),
-                _ => (TRANSFER_NONE, 0, 0.0),
-            };
+            let listing = (g.formula == Formula::PaperListing) as u32 as f32;
             ObjectPush {
-                projector: f.projector.matrix(scene.centre).as_mat4().to_cols_array_2d(),
-                gradient: [g.q as f32, g.f as f32, g.p as f32, gray],
-                levels: [f.levels[0] as f32, f.levels[1] as f32, 0.0, 0.0],
-                info: [obj.id, mode, layer, texels],
+                projector: f.projector.matrix(origin).as_mat4().to_cols_array_2d(),
+                gradient: [g.q as f32, g.f as f32, g.p as f32, m.gray],
+                levels: [f.levels[0] as f32, f.levels[1] as f32, listing, 0.0],
+                info: [obj.id, m.mode, m.index, m.count],
             }
         })
         .collect()
@@ -136,7 +135,11 @@ impl Renderer {
         }
         let ctx = CommandContext::new(device, "frame commands")?;
         let timer = PassTimer::new(device, 3)?;
-        let geometry = Geometry::upload(device, &ctx, scene)?;
+        let origin = match settings.origin {
+            Origin::SceneCentre => scene.centre,
+            Origin::World => DVec3::ZERO,
+        };
+        let geometry = Geometry::upload(device, &ctx, scene, origin)?;
         let camera = Buffer::new(
             device,
             BufferDesc::new_upload(
@@ -145,25 +148,42 @@ impl Renderer {
             ),
             "camera uniforms",
         )?;
-        let textured: Vec<&TransferFn> = resolved.transfers.iter().filter(|t| t.needs_texture()).collect();
-        let mut next = 0;
-        let transfer_layers: Vec<Option<u32>> = resolved
-            .transfers
-            .iter()
-            .map(|t| {
-                t.needs_texture().then(|| {
-                    next += 1;
-                    next - 1
-                })
-            })
-            .collect();
-        let transfer = if textured.is_empty() {
-            None
+        let plan = TransferPlan::new(resolved, style.transfer_texels, settings.omega, settings.curves);
+        let transfer = if plan.needs_texture() {
+            Some(TransferArray::new(device, &ctx, &plan.layers, plan.texels)?)
         } else {
-            Some(TransferArray::new(device, &ctx, &textured, style.transfer_texels)?)
+            None
         };
-        let targets = GBufferTargets::new(device, settings.extent, style.edges.enabled)?;
-        let gbuffer = GBufferPass::new(device, &targets, &camera, transfer.as_ref())?;
+        let curves = if plan.needs_curves() {
+            Some(Buffer::with_data(
+                device,
+                bytemuck::cast_slice(&plan.curve_points),
+                vk::BufferUsageFlags::STORAGE_BUFFER,
+                "analytic curve points",
+            )?)
+        } else {
+            None
+        };
+        let paper_listing = resolved
+            .features
+            .iter()
+            .any(|f| f.gradient.formula == Formula::PaperListing);
+        let targets = GBufferTargets::new(
+            device,
+            settings.extent,
+            style.edges.enabled,
+            settings.intensity,
+            settings.samples,
+        )?;
+        let gbuffer = GBufferPass::new(
+            device,
+            &targets,
+            &camera,
+            transfer.as_ref(),
+            curves.as_ref(),
+            paper_listing,
+            settings.depth,
+        )?;
         let enhance = EnhancePass::new(device, &targets, style.edges, style.unsharp)?;
         let max_id = scene.objects.len() as u32;
         let display = DisplayPass::new(
@@ -174,14 +194,16 @@ impl Renderer {
             &settings.selection,
             max_id,
         )?;
-        let pushes = object_pushes(scene, resolved, &transfer_layers, style.transfer_texels);
+        let pushes = object_pushes(scene, resolved, &plan, origin);
         Ok(Self {
             ctx,
             timer,
             geometry,
             camera,
             transfer,
-            transfer_layers,
+            _curves: curves,
+            plan,
+            origin,
             targets,
             gbuffer,
             enhance,
@@ -200,6 +222,15 @@ impl Renderer {
 
     pub fn pushes(&self) -> &[ObjectPush] {
         &self.pushes
+    }
+
+    /// The point GPU positions are relative to.
+    pub fn origin(&self) -> DVec3 {
+        self.origin
+    }
+
+    pub fn settings(&self) -> &RenderSettings {
+        &self.settings
     }
 
     /// Names of every image this renderer allocated.
@@ -227,9 +258,9 @@ impl Renderer {
     /// Replaces transfer function `index` (of the resolved list) and
     /// re-uploads its layer alone.
     pub fn update_transfer(&mut self, index: usize, f: &TransferFn) -> Result<(), GpuError> {
-        let layer = self.transfer_layers.get(index).copied().flatten();
+        let layer = self.plan.transfer_layers.get(index).copied().flatten();
         match (layer, self.transfer.as_mut()) {
-            (Some(l), Some(t)) if f.needs_texture() => t.update_layer(&self.ctx, l, f),
+            (Some(l), Some(t)) if f.needs_texture() => t.update_layer(&self.ctx, l, &f.bake(t.texels)),
             _ => Err(GpuError::Unsupported(format!(
                 "transfer function {index} has no texture layer to update"
             ))),
@@ -240,9 +271,11 @@ impl Renderer {
         if self.readbacks.is_none() {
             let px = self.settings.extent[0] as u64 * self.settings.extent[1] as u64;
             let d = &self.device;
+            let texel = self.targets.intensity.desc.texel_size();
             self.readbacks = Some(Readbacks {
                 output: Buffer::new(d, BufferDesc::new_readback(px * 4), "output readback")?,
-                intensity: Buffer::new(d, BufferDesc::new_readback(px * 2), "intensity readback")?,
+                intensity: Buffer::new(d, BufferDesc::new_readback(px * texel), "intensity readback")?,
+                factor: Buffer::new(d, BufferDesc::new_readback(px * 4), "enhance factor readback")?,
                 ids: Buffer::new(d, BufferDesc::new_readback(px * 4), "object id readback")?,
                 depth: Buffer::new(d, BufferDesc::new_readback(px * 4), "depth readback")?,
             });
@@ -253,21 +286,40 @@ impl Renderer {
     /// Renders one frame (Algorithm 1) and waits for it.
     pub fn render(&mut self, scene: &Scene, camera: &Camera, req: FrameRequest) -> Result<FrameOutput, GpuError> {
         let extent = self.settings.extent;
+        if camera.depth != self.settings.depth {
+            return Err(GpuError::Unsupported(format!(
+                "the camera uses {:?} depth but the renderer was built for {:?}",
+                camera.depth, self.settings.depth
+            )));
+        }
+        if req.gbuffer && self.targets.multisampled() {
+            return Err(GpuError::Unsupported(
+                "multisampled G-buffers cannot be read back".into(),
+            ));
+        }
+        if req.enhance && self.enhance.is_none() {
+            return Err(GpuError::Unsupported(
+                "the enhancement pass is off: no factor to read back".into(),
+            ));
+        }
         let aspect = extent[0] as f64 / extent[1] as f64;
-        let vp = camera.view_projection(scene.centre, aspect);
-        let eye = (camera.eye - scene.centre).as_vec3();
+        let vp = camera.view_projection(self.origin, aspect);
+        let eye = (camera.eye - self.origin).as_vec3();
         let uniform = CameraUniform {
             view_proj: vp.as_mat4().to_cols_array_2d(),
             eye: [eye.x, eye.y, eye.z, 1.0],
             params: [camera.near as f32, extent[0] as f32, extent[1] as f32, 0.0],
         };
         self.camera.write(0, bytemuck::bytes_of(&uniform));
+        let (w_scale, w_bias) = camera.inverse_distance_params();
         let depth = DepthFrame {
-            near: camera.near as f32,
+            w_scale: w_scale as f32,
+            w_bias: w_bias as f32,
             far: ((camera.eye - scene.centre).length() + scene.radius()) as f32,
             inv_scale: (1.0 / scene.radius()) as f32,
         };
-        if req.output || req.gbuffer {
+        let any_readback = req.output || req.gbuffer || req.enhance;
+        if any_readback {
             self.readbacks()?;
         }
 
@@ -320,7 +372,11 @@ impl Renderer {
                     copy_to_buffer(d, cmd, img, buf);
                 }
             }
-            if req.output || req.gbuffer {
+            if let (true, Some(e)) = (req.enhance, &self.enhance) {
+                ctx.image_barrier(&e.factor, Access::ComputeStorageRead, Access::TransferRead);
+                copy_to_buffer(d, cmd, &e.factor, &rb.factor);
+            }
+            if any_readback {
                 ctx.memory_barrier(Access::TransferWrite, Access::HostRead);
             }
         }
@@ -341,19 +397,28 @@ impl Renderer {
             Some(rb) => image::RgbaImage::from_raw(w, h, rb.output.mapped().to_vec()),
             None => None,
         };
+        let unorm8 = self.settings.intensity == IntensityFormat::Unorm8;
         let gbuffer = rb.filter(|_| req.gbuffer).map(|rb| GBufferReadback {
             extent,
-            intensity: bytemuck::cast_slice::<u8, u16>(rb.intensity.mapped())
-                .iter()
-                .map(|&x| f16_to_f32(x))
-                .collect(),
+            intensity: if unorm8 {
+                rb.intensity.mapped().iter().map(|&x| x as f32 / 255.0).collect()
+            } else {
+                bytemuck::cast_slice::<u8, u16>(rb.intensity.mapped())
+                    .iter()
+                    .map(|&x| f16_to_f32(x))
+                    .collect()
+            },
             ids: bytemuck::cast_slice(rb.ids.mapped()).to_vec(),
             depth: bytemuck::cast_slice(rb.depth.mapped()).to_vec(),
         });
+        let enhance = rb
+            .filter(|_| req.enhance)
+            .map(|rb| bytemuck::cast_slice::<u8, f32>(rb.factor.mapped()).to_vec());
         Ok(FrameOutput {
             passes,
             image,
             gbuffer,
+            enhance,
             record_ms,
             submit_wait_ms,
         })

@@ -7,10 +7,18 @@ use ash::vk;
 
 use crate::gpu::{Device, GpuError, Image, ImageDesc};
 
-pub const INTENSITY_FORMAT: vk::Format = vk::Format::R16_SFLOAT;
+use super::settings::IntensityFormat;
+
 pub const NORMAL_FORMAT: vk::Format = vk::Format::R16G16B16A16_SFLOAT;
 pub const ID_FORMAT: vk::Format = vk::Format::R32_UINT;
 pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
+
+pub fn intensity_format(f: IntensityFormat) -> vk::Format {
+    match f {
+        IntensityFormat::Float16 => vk::Format::R16_SFLOAT,
+        IntensityFormat::Unorm8 => vk::Format::R8_UNORM,
+    }
+}
 
 pub struct GBufferTargets {
     pub intensity: Image,
@@ -18,50 +26,56 @@ pub struct GBufferTargets {
     pub id: Image,
     pub depth: Image,
     pub extent: [u32; 2],
+    pub samples: vk::SampleCountFlags,
 }
 
 impl GBufferTargets {
-    pub fn new(device: &Arc<Device>, extent: [u32; 2], normals: bool) -> Result<Self, GpuError> {
+    pub fn new(
+        device: &Arc<Device>,
+        extent: [u32; 2],
+        normals: bool,
+        intensity: IntensityFormat,
+        samples: u32,
+    ) -> Result<Self, GpuError> {
         check_format(
             device,
             DEPTH_FORMAT,
             vk::FormatFeatureFlags::DEPTH_STENCIL_ATTACHMENT | vk::FormatFeatureFlags::SAMPLED_IMAGE,
         )?;
+        let samples = sample_count(device, samples)?;
+        let single = samples == vk::SampleCountFlags::TYPE_1;
         let color = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::SAMPLED;
-        let readable = color | vk::ImageUsageFlags::TRANSFER_SRC;
+        // Multisampled images cannot be copied to buffers.
+        let copy = if single {
+            vk::ImageUsageFlags::TRANSFER_SRC
+        } else {
+            vk::ImageUsageFlags::empty()
+        };
+        let desc = |format, usage| ImageDesc {
+            samples,
+            ..ImageDesc::new_2d(format, extent, usage)
+        };
+        let depth_usage = vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT | vk::ImageUsageFlags::SAMPLED | copy;
         Ok(Self {
             intensity: Image::new(
                 device,
-                ImageDesc::new_2d(INTENSITY_FORMAT, extent, readable),
+                desc(intensity_format(intensity), color | copy),
                 "gbuffer intensity",
             )?,
             normal: if normals {
-                Some(Image::new(
-                    device,
-                    ImageDesc::new_2d(NORMAL_FORMAT, extent, color),
-                    "gbuffer normal",
-                )?)
+                Some(Image::new(device, desc(NORMAL_FORMAT, color), "gbuffer normal")?)
             } else {
                 None
             },
-            id: Image::new(
-                device,
-                ImageDesc::new_2d(ID_FORMAT, extent, readable),
-                "gbuffer object id",
-            )?,
-            depth: Image::new(
-                device,
-                ImageDesc::new_2d(
-                    DEPTH_FORMAT,
-                    extent,
-                    vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT
-                        | vk::ImageUsageFlags::SAMPLED
-                        | vk::ImageUsageFlags::TRANSFER_SRC,
-                ),
-                "gbuffer depth",
-            )?,
+            id: Image::new(device, desc(ID_FORMAT, color | copy), "gbuffer object id")?,
+            depth: Image::new(device, desc(DEPTH_FORMAT, depth_usage), "gbuffer depth")?,
             extent,
+            samples,
         })
+    }
+
+    pub fn multisampled(&self) -> bool {
+        self.samples != vk::SampleCountFlags::TYPE_1
     }
 
     /// Colour targets in attachment order: intensity, [normal], id.
@@ -72,6 +86,34 @@ impl GBufferTargets {
         }
         v.push(&self.id);
         v
+    }
+}
+
+/// Checks that every G-buffer format can be rendered and sampled with
+/// `samples` samples per pixel.
+fn sample_count(device: &Device, samples: u32) -> Result<vk::SampleCountFlags, GpuError> {
+    let flag = match samples {
+        1 => return Ok(vk::SampleCountFlags::TYPE_1),
+        4 => vk::SampleCountFlags::TYPE_4,
+        n => {
+            return Err(GpuError::Unsupported(format!(
+                "{n} samples per pixel: projtex renders with 1 or 4"
+            )))
+        }
+    };
+    let l = &device.properties.limits;
+    let all = l.framebuffer_color_sample_counts
+        & l.framebuffer_depth_sample_counts
+        & l.sampled_image_color_sample_counts
+        & l.sampled_image_integer_sample_counts
+        & l.sampled_image_depth_sample_counts;
+    if all.contains(flag) {
+        Ok(flag)
+    } else {
+        Err(GpuError::Unsupported(format!(
+            "{} cannot render and sample {samples}× multisampled G-buffers",
+            device.name
+        )))
     }
 }
 

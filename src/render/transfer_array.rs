@@ -9,7 +9,6 @@ use crate::gpu::barrier::Access;
 use crate::gpu::commands::CommandContext;
 use crate::gpu::handles::Sampler;
 use crate::gpu::{Buffer, BufferDesc, Device, GpuError, Image, ImageDesc, VkResultExt};
-use crate::transfer::TransferFn;
 
 use super::targets::check_format;
 
@@ -28,17 +27,12 @@ pub struct TransferArray {
 }
 
 impl TransferArray {
-    /// Bakes and uploads `functions` (each must need a texture).
-    pub fn new(
-        device: &Arc<Device>,
-        ctx: &CommandContext,
-        functions: &[&TransferFn],
-        texels: u32,
-    ) -> Result<Self, GpuError> {
+    /// Uploads baked layers, each `texels` long.
+    pub fn new(device: &Arc<Device>, ctx: &CommandContext, baked: &[Vec<f32>], texels: u32) -> Result<Self, GpuError> {
         // Linear filtering of R32_SFLOAT is optional in Vulkan; lavapipe and
         // desktop GPUs have it, and the check makes the failure explicit.
         check_format(device, FORMAT, vk::FormatFeatureFlags::SAMPLED_IMAGE_FILTER_LINEAR)?;
-        let layers = functions.len() as u32;
+        let layers = baked.len() as u32;
         let image = Image::new(
             device,
             ImageDesc::new_2d_array(
@@ -74,23 +68,23 @@ impl TransferArray {
             staging,
             device: device.clone(),
         };
-        for (k, f) in functions.iter().enumerate() {
-            array.stage_layer(k as u32, f);
+        for (k, data) in baked.iter().enumerate() {
+            array.stage_layer(k as u32, data);
         }
         array.upload(ctx, 0..layers, Access::Nothing)?;
         Ok(array)
     }
 
-    fn stage_layer(&mut self, layer: u32, f: &TransferFn) {
-        let data = f.bake(self.texels);
+    fn stage_layer(&mut self, layer: u32, data: &[f32]) {
+        assert_eq!(data.len(), self.texels as usize, "a layer is {} texels", self.texels);
         self.staging
-            .write((layer * self.texels * 4) as usize, bytemuck::cast_slice(&data));
+            .write((layer * self.texels * 4) as usize, bytemuck::cast_slice(data));
     }
 
-    /// Re-bakes one layer and uploads that layer alone.
-    pub fn update_layer(&mut self, ctx: &CommandContext, layer: u32, f: &TransferFn) -> Result<(), GpuError> {
+    /// Replaces one layer and uploads that layer alone.
+    pub fn update_layer(&mut self, ctx: &CommandContext, layer: u32, data: &[f32]) -> Result<(), GpuError> {
         assert!(layer < self.layers, "layer {layer} out of range");
-        self.stage_layer(layer, f);
+        self.stage_layer(layer, data);
         self.upload(ctx, layer..layer + 1, Access::FragmentSampled)
     }
 

@@ -1,0 +1,37 @@
+#version 450
+// Evaluates ω on a list of (i, q, f, p) so the GPU's float arithmetic can be
+// checked against the f64 reference at exactly chosen inputs (band edges
+// and their neighbouring floats), which a rendered image cannot hit.
+layout(local_size_x = 64, local_size_y = 1, local_size_z = 1) in;
+#include "gradient.glsl"
+
+layout(set = 0, binding = 0, std430) readonly buffer Inputs {
+    vec4 v[];
+} inputs;
+layout(set = 0, binding = 1, std430) buffer Outputs {
+    float v[];
+} outputs;
+
+layout(std430, push_constant) uniform EvalPush {
+    uint count;
+    uint formula;  // 1 = the paper's listing
+} pc;
+
+void main() {
+    uint k = gl_GlobalInvocationID.x;
+    if (k >= pc.count) {
+        return;
+    }
+    vec4 a = inputs.v[k];
+    float w;
+#ifdef PAPER_LISTING
+    if (pc.formula == 1u) {
+        w = omega_paper_listing(a.x, a.y, a.z, a.w);
+    } else {
+        w = omega(a.x, a.y, a.z, a.w);
+    }
+#else
+    w = omega(a.x, a.y, a.z, a.w);
+#endif
+    outputs.v[k] = w;
+}
