@@ -4,15 +4,13 @@
 
 mod common;
 
-use glam::DVec3;
 use projtex::app::{self, RenderJob, RenderReport};
-use projtex::math::gradient::band_edge_distance;
 use projtex::render::display_pass::Selection;
 use projtex::scene::default_scene::default_scene;
 use projtex::style::Style;
 use serde_json::json;
 
-use common::assert_validation_clean;
+use common::{assert_validation_clean, compare_with_reference};
 
 fn job(extent: [u32; 2]) -> RenderJob {
     RenderJob {
@@ -40,85 +38,31 @@ fn mixed_style() -> Style {
     Style::from_value(&v, "test style", std::path::Path::new(".")).unwrap()
 }
 
-struct Comparison {
-    compared: usize,
-    excluded_near_edges: usize,
-    max_error: f64,
-    max_excluded_error_in_bands: f64,
-}
-
-/// Compares every covered pixel's intensity with the f64 reference computed
-/// from the pixel's object and its world position reconstructed from depth.
-fn compare_with_reference(r: &RenderReport) -> Comparison {
-    const EDGE_DISTANCE: f64 = 1e-4;
-    let g = r.gbuffer.as_ref().unwrap();
-    let [w, h] = g.extent;
-    let mut c = Comparison {
-        compared: 0,
-        excluded_near_edges: 0,
-        max_error: 0.0,
-        max_excluded_error_in_bands: 0.0,
-    };
-    for y in 0..h {
-        for x in 0..w {
-            let k = (y * w + x) as usize;
-            let id = g.ids[k];
-            if id == 0 {
-                continue;
-            }
-            let obj = &r.scene.objects[id as usize - 1];
-            let rel = r.camera.unproject(r.origin, g.extent, x, y, g.depth[k] as f64);
-            let world = r.origin + rel;
-            // The id is right: the point lies on (inside the box of) its object.
-            let pad = obj.aabb.size().max_element() * 1e-3 + r.scene.radius() * 1e-5;
-            assert!(
-                world.cmpge(obj.aabb.min - DVec3::splat(pad)).all()
-                    && world.cmple(obj.aabb.max + DVec3::splat(pad)).all(),
-                "pixel ({x},{y}) id {id} at {world:?} is outside {:?}",
-                obj.aabb
-            );
-            let f = &r.resolved.features[id as usize - 1];
-            let reference = f.intensity(&r.resolved.transfers, world);
-            let err = (g.intensity[k] as f64 - reference).abs();
-            let input = r.resolved.transfers[f.transfer].eval(f.projector.project(world).x);
-            let hard = f.gradient.f >= 1.0 && f.gradient.q > 0;
-            if hard && band_edge_distance(input, &f.gradient) < EDGE_DISTANCE {
-                c.excluded_near_edges += 1;
-                let band = (f.levels[1] - f.levels[0]) / f.gradient.q as f64;
-                c.max_excluded_error_in_bands = c.max_excluded_error_in_bands.max(err / band);
-                continue;
-            }
-            c.compared += 1;
-            c.max_error = c.max_error.max(err);
-        }
-    }
-    c
-}
-
 #[test]
 fn gbuffer_matches_the_f64_reference() {
     let r = app::render_scene(default_scene(), mixed_style(), &job([256, 192])).unwrap();
     assert_validation_clean(&r);
-    let c = compare_with_reference(&r);
+    let c = compare_with_reference(&r, 1e-5);
     eprintln!(
-        "compared {} pixels, max error {:.5} ({:.3}/255); {} pixels within 1e-4 of a hard band edge, worst {:.3} bands",
+        "compared {} pixels, max error {:.3}/255; {} stiff pixels (band edges), worst {:.2e} outside the reference's range, {:.3} bands",
         c.compared,
-        c.max_error,
         c.max_error * 255.0,
-        c.excluded_near_edges,
-        c.max_excluded_error_in_bands
+        c.stiff,
+        c.max_stiff_excess,
+        c.max_stiff_bands
     );
     assert!(c.compared > 10_000, "too few covered pixels: {}", c.compared);
     assert!(c.max_error <= 1.0 / 255.0, "max error {} exceeds 1/255", c.max_error);
     // Faces that sit exactly on a band edge (an object's end faces at p = 0
     // and p = 1, a face through the anchor at p = 0.5) put whole faces
     // there; they must stay a small share.
+    assert!(c.stiff * 20 < c.compared, "{} stiff pixels", c.stiff);
     assert!(
-        c.excluded_near_edges * 20 < c.compared,
-        "{} pixels near edges",
-        c.excluded_near_edges
+        c.max_stiff_excess == 0.0,
+        "a stiff pixel is off by {}",
+        c.max_stiff_excess
     );
-    assert!(c.max_excluded_error_in_bands <= 1.0 + 1e-3);
+    assert!(c.max_stiff_bands <= 1.0 + 1e-3);
 }
 
 #[test]

@@ -171,6 +171,23 @@ pub fn band_edge_distance(i: f64, g: &GradientParams) -> f64 {
     (x - x.round()).abs()
 }
 
+/// Distance of the input `i` from the nearest input that lands exactly on a
+/// band edge, `(k/q)^(1/p)`, in input units: what a rendered pixel's
+/// coordinate error is compared with.
+pub fn band_edge_input_distance(i: f64, g: &GradientParams) -> f64 {
+    if g.q == 0 {
+        return f64::INFINITY;
+    }
+    let c = i.clamp(0.0, 1.0);
+    let q = g.q as f64;
+    let k0 = (if c <= 0.0 { 0.0 } else { c.powf(g.p) } * q).floor();
+    [k0 - 1.0, k0, k0 + 1.0, k0 + 2.0]
+        .iter()
+        .filter(|k| (0.0..=q).contains(*k))
+        .map(|k| ((k / q).powf(1.0 / g.p) - i).abs())
+        .fold(f64::INFINITY, f64::min)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -182,6 +199,17 @@ mod tests {
             p,
             formula: Formula::Canonical,
         }
+    }
+
+    #[test]
+    fn input_distance_to_edges() {
+        let p = g(4, 1.0, 1.0);
+        assert!((band_edge_input_distance(0.26, &p) - 0.01).abs() < 1e-12);
+        assert!((band_edge_input_distance(0.74, &p) - 0.01).abs() < 1e-12);
+        let p2 = g(4, 1.0, 2.0);
+        // Edges at sqrt(k/4): 0.5, 0.707.., 0.866..
+        assert!((band_edge_input_distance(0.51, &p2) - 0.01).abs() < 1e-12);
+        assert_eq!(band_edge_input_distance(0.3, &GradientParams::LINEAR), f64::INFINITY);
     }
 
     #[test]

@@ -7,3 +7,4 @@
 pub mod bounds;
 pub mod gradient;
 pub mod projector;
+pub mod stability;

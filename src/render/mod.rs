@@ -7,6 +7,7 @@ pub mod gbuffer_pass;
 pub mod geometry;
 pub mod gpu_types;
 pub mod half;
+pub mod omega_probe;
 pub mod renderer;
 pub mod settings;
 pub mod targets;

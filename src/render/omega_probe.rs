@@ -1,0 +1,101 @@
+//! Evaluates ω on the GPU at chosen inputs (a compute dispatch over a
+//! storage buffer), so the device's float arithmetic can be checked at band
+//! edges and their neighbouring floats, which no rendered image hits
+//! exactly.
+
+use std::sync::Arc;
+
+use ash::vk;
+
+use crate::gpu::commands::CommandContext;
+use crate::gpu::handles::{DescriptorSetLayout, Pipeline, PipelineLayout};
+use crate::gpu::pipeline::{self, Binding, DescriptorSets, DescriptorWrites};
+use crate::gpu::{Buffer, BufferDesc, Device, GpuError};
+use crate::math::gradient::Formula;
+use crate::shaders;
+
+use super::gpu_types::EvalPush;
+
+const C: vk::ShaderStageFlags = vk::ShaderStageFlags::COMPUTE;
+const SSBO: vk::DescriptorType = vk::DescriptorType::STORAGE_BUFFER;
+
+pub struct OmegaProbe {
+    pipeline: Pipeline,
+    layout: PipelineLayout,
+    set_layout: DescriptorSetLayout,
+    ctx: CommandContext,
+    device: Arc<Device>,
+}
+
+impl OmegaProbe {
+    pub fn new(device: &Arc<Device>) -> Result<Self, GpuError> {
+        let bindings = [Binding::new(0, SSBO, C), Binding::new(1, SSBO, C)];
+        let set_layout = pipeline::set_layout(device, &bindings, "omega probe set layout")?;
+        let layout = pipeline::pipeline_layout(
+            device,
+            &[set_layout.raw],
+            std::mem::size_of::<EvalPush>() as u32,
+            C,
+            "omega probe pipeline layout",
+        )?;
+        let spirv = shaders::variant("omega_eval", &["PAPER_LISTING"]);
+        let pipeline = pipeline::compute_pipeline(device, &layout, spirv, "omega probe pipeline")?;
+        Ok(Self {
+            pipeline,
+            layout,
+            set_layout,
+            ctx: CommandContext::new(device, "omega probe")?,
+            device: device.clone(),
+        })
+    }
+
+    /// ω at each (i, q, f, p), in the given formula.
+    pub fn evaluate(&self, inputs: &[[f32; 4]], formula: Formula) -> Result<Vec<f32>, GpuError> {
+        if inputs.is_empty() {
+            return Ok(Vec::new());
+        }
+        let d = &self.device;
+        let input = Buffer::with_data(
+            d,
+            bytemuck::cast_slice(inputs),
+            vk::BufferUsageFlags::STORAGE_BUFFER,
+            "omega inputs",
+        )?;
+        let output = Buffer::new(
+            d,
+            BufferDesc {
+                usage: vk::BufferUsageFlags::STORAGE_BUFFER,
+                ..BufferDesc::new_readback(inputs.len() as u64 * 4)
+            },
+            "omega outputs",
+        )?;
+        let bindings = [Binding::new(0, SSBO, C), Binding::new(1, SSBO, C)];
+        let sets = DescriptorSets::new(d, &[(&self.set_layout, &bindings)], "omega probe")?;
+        DescriptorWrites::default()
+            .buffer(sets.sets[0], 0, SSBO, input.raw)
+            .buffer(sets.sets[0], 1, SSBO, output.raw)
+            .submit(d);
+        let push = EvalPush {
+            count: inputs.len() as u32,
+            formula: (formula == Formula::PaperListing) as u32,
+        };
+        let cmd = self.ctx.cmd;
+        self.ctx.begin()?;
+        // SAFETY: `cmd` is recording; buffers and sets live until the wait.
+        unsafe {
+            d.raw
+                .cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, self.pipeline.raw);
+            d.raw
+                .cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::COMPUTE, self.layout.raw, 0, &sets.sets, &[]);
+            d.raw
+                .cmd_push_constants(cmd, self.layout.raw, C, 0, bytemuck::bytes_of(&push));
+            d.raw.cmd_dispatch(cmd, (inputs.len() as u32).div_ceil(64), 1, 1);
+        }
+        self.ctx.memory_barrier(
+            crate::gpu::barrier::Access::ComputeStorageWrite,
+            crate::gpu::barrier::Access::HostRead,
+        );
+        self.ctx.submit_and_wait()?;
+        Ok(bytemuck::cast_slice(output.mapped()).to_vec())
+    }
+}
