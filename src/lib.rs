@@ -9,6 +9,7 @@ pub mod camera;
 pub mod gpu;
 pub mod math;
 pub mod output;
+pub mod plot;
 pub mod render;
 pub mod scene;
 pub mod shaders;
