@@ -21,7 +21,13 @@ use common::assert_validation_clean;
 
 fn box_scene(size: DVec3, offset: DVec3) -> Scene {
     let mut b = SceneBuilder::new("box");
-    b.add_object("box", None, vec![cuboid(size).transformed(&DAffine3::from_translation(offset)).into_primitive()]);
+    b.add_object(
+        "box",
+        None,
+        vec![cuboid(size)
+            .transformed(&DAffine3::from_translation(offset))
+            .into_primitive()],
+    );
     let mut s = b.build();
     s.up = DVec3::Z;
     s
@@ -29,7 +35,12 @@ fn box_scene(size: DVec3, offset: DVec3) -> Scene {
 
 fn flat_scene(offset: DVec3) -> Scene {
     let mut b = SceneBuilder::new("flat");
-    let quad = vec![DVec3::ZERO, DVec3::new(2.0, 0.0, 0.0), DVec3::new(2.0, 1.0, 0.0), DVec3::new(0.0, 1.0, 0.0)];
+    let quad = vec![
+        DVec3::ZERO,
+        DVec3::new(2.0, 0.0, 0.0),
+        DVec3::new(2.0, 1.0, 0.0),
+        DVec3::new(0.0, 1.0, 0.0),
+    ];
     b.add_object(
         "quad",
         None,
@@ -40,11 +51,20 @@ fn flat_scene(offset: DVec3) -> Scene {
             source_vertices: 4,
         }],
     );
-    let tri = [DVec3::new(0.0, 2.0, 0.5), DVec3::new(1.5, 2.2, 0.7), DVec3::new(0.4, 3.0, 0.2)];
+    let tri = [
+        DVec3::new(0.0, 2.0, 0.5),
+        DVec3::new(1.5, 2.2, 0.7),
+        DVec3::new(0.4, 3.0, 0.2),
+    ];
     b.add_object(
         "triangle",
         None,
-        vec![Primitive { positions: tri.iter().map(|p| *p + offset).collect(), normals: None, indices: vec![0, 1, 2], source_vertices: 3 }],
+        vec![Primitive {
+            positions: tri.iter().map(|p| *p + offset).collect(),
+            normals: None,
+            indices: vec![0, 1, 2],
+            source_vertices: 3,
+        }],
     );
     let mut s = b.build();
     s.up = DVec3::Z;
@@ -84,7 +104,13 @@ fn coordinate_error(r: &RenderReport) -> (f64, usize) {
 }
 
 fn render(scene: Scene, style: Style, origin: Origin) -> RenderReport {
-    let mut job = RenderJob { validate: true, read_gbuffer: true, no_edges: true, no_unsharp: true, ..RenderJob::new([160, 120]) };
+    let mut job = RenderJob {
+        validate: true,
+        read_gbuffer: true,
+        no_edges: true,
+        no_unsharp: true,
+        ..RenderJob::new([160, 120])
+    };
     job.settings.origin = origin;
     let r = app::render_scene(scene, style, &job).unwrap();
     assert_validation_clean(&r);
@@ -96,26 +122,89 @@ fn projected_coordinate_survives_extreme_geometry() {
     let tilt = 1e-7;
     let mut cases: Vec<(String, Scene, DVec3, f64, Origin, bool)> = Vec::new();
     let size = DVec3::new(2.0, 1.5, 1.0);
-    for (name, d) in [("x", DVec3::X), ("y", DVec3::Y), ("z", DVec3::Z), ("-x", -DVec3::X), ("-y", -DVec3::Y), ("-z", -DVec3::Z)] {
-        cases.push((format!("direction {name}"), box_scene(size, DVec3::splat(3.0)), d, 1.0, Origin::SceneCentre, true));
+    for (name, d) in [
+        ("x", DVec3::X),
+        ("y", DVec3::Y),
+        ("z", DVec3::Z),
+        ("-x", -DVec3::X),
+        ("-y", -DVec3::Y),
+        ("-z", -DVec3::Z),
+    ] {
+        cases.push((
+            format!("direction {name}"),
+            box_scene(size, DVec3::splat(3.0)),
+            d,
+            1.0,
+            Origin::SceneCentre,
+            true,
+        ));
         let off = (d + d.any_orthonormal_vector() * tilt).normalize();
-        cases.push((format!("direction {name} + 1e-7"), box_scene(size, DVec3::splat(3.0)), off, 1.0, Origin::SceneCentre, true));
+        cases.push((
+            format!("direction {name} + 1e-7"),
+            box_scene(size, DVec3::splat(3.0)),
+            off,
+            1.0,
+            Origin::SceneCentre,
+            true,
+        ));
     }
     for s in [1e-3, 1e3] {
-        cases.push((format!("scale {s:e}"), box_scene(size, DVec3::ZERO), DVec3::X, s, Origin::SceneCentre, true));
+        cases.push((
+            format!("scale {s:e}"),
+            box_scene(size, DVec3::ZERO),
+            DVec3::X,
+            s,
+            Origin::SceneCentre,
+            true,
+        ));
     }
     for k in [1e-6, 1e6] {
-        cases.push((format!("object size {k:e}"), box_scene(size * k, DVec3::splat(k)), DVec3::X, 1.0, Origin::SceneCentre, true));
+        cases.push((
+            format!("object size {k:e}"),
+            box_scene(size * k, DVec3::splat(k)),
+            DVec3::X,
+            1.0,
+            Origin::SceneCentre,
+            true,
+        ));
     }
     for off in [1e3, 1e6, 1e7] {
         let o = DVec3::new(off, -0.7 * off, 0.3 * off);
-        cases.push((format!("offset {off:e}, rebased"), box_scene(size, o), DVec3::X, 1.0, Origin::SceneCentre, true));
+        cases.push((
+            format!("offset {off:e}, rebased"),
+            box_scene(size, o),
+            DVec3::X,
+            1.0,
+            Origin::SceneCentre,
+            true,
+        ));
         // Without rebasing f32 world coordinates lose the object at 1e6 and
         // beyond: reported, not asserted.
-        cases.push((format!("offset {off:e}, world coordinates"), box_scene(size, o), DVec3::X, 1.0, Origin::World, false));
+        cases.push((
+            format!("offset {off:e}, world coordinates"),
+            box_scene(size, o),
+            DVec3::X,
+            1.0,
+            Origin::World,
+            false,
+        ));
     }
-    cases.push(("flat quad and triangle".into(), flat_scene(DVec3::ZERO), DVec3::new(1.0, 0.3, 0.0), 1.0, Origin::SceneCentre, true));
-    cases.push(("flat, offset 1e7".into(), flat_scene(DVec3::splat(1e7)), DVec3::new(1.0, 0.3, 0.0), 1.0, Origin::SceneCentre, true));
+    cases.push((
+        "flat quad and triangle".into(),
+        flat_scene(DVec3::ZERO),
+        DVec3::new(1.0, 0.3, 0.0),
+        1.0,
+        Origin::SceneCentre,
+        true,
+    ));
+    cases.push((
+        "flat, offset 1e7".into(),
+        flat_scene(DVec3::splat(1e7)),
+        DVec3::new(1.0, 0.3, 0.0),
+        1.0,
+        Origin::SceneCentre,
+        true,
+    ));
 
     let mut failures = Vec::new();
     eprintln!("{:<36} {:>8} {:>14}", "case", "pixels", "max |Δp|·255");
@@ -136,13 +225,25 @@ fn projected_coordinate_survives_extreme_geometry() {
 fn degenerate_objects_get_finite_projectors() {
     let line = [DVec3::ZERO, DVec3::new(1e-6, 2e-6, 0.0)];
     let e = extent_along(line.iter().copied(), DVec3::new(5e-7, 1e-6, 0.0), DVec3::Z);
-    assert!(e > 0.0 && e.is_finite(), "a line seen end-on falls back to its length: {e}");
+    assert!(
+        e > 0.0 && e.is_finite(),
+        "a line seen end-on falls back to its length: {e}"
+    );
     let point = [DVec3::splat(1e7)];
     assert_eq!(extent_along(point.iter().copied(), DVec3::splat(1e7), DVec3::X), 1.0);
     let p = Projector::new(DVec3::splat(1e7), DVec3::X, 1.0, 1.0).unwrap();
     let m = p.matrix(DVec3::splat(1e7));
     assert!(m.is_finite());
-    assert!(Projector::new(DVec3::ZERO, DVec3::ZERO, 1.0, 1.0).is_err(), "zero direction is an error");
-    assert!(Projector::new(DVec3::ZERO, DVec3::X, 0.0, 1.0).is_err(), "zero scale is an error");
-    assert!(Projector::new(DVec3::ZERO, DVec3::X, 1e-300, 1.0).is_ok(), "tiny scales are allowed");
+    assert!(
+        Projector::new(DVec3::ZERO, DVec3::ZERO, 1.0, 1.0).is_err(),
+        "zero direction is an error"
+    );
+    assert!(
+        Projector::new(DVec3::ZERO, DVec3::X, 0.0, 1.0).is_err(),
+        "zero scale is an error"
+    );
+    assert!(
+        Projector::new(DVec3::ZERO, DVec3::X, 1e-300, 1.0).is_ok(),
+        "tiny scales are allowed"
+    );
 }

@@ -90,7 +90,16 @@ impl EnhancePass {
         } else {
             None
         };
-        let factor = storage_image(device, extent, "enhance factor")?;
+        let factor = Image::new(
+            device,
+            // Copied out when a test or benchmark counts edge pixels.
+            ImageDesc::new_2d(
+                vk::Format::R32_SFLOAT,
+                extent,
+                vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_SRC,
+            ),
+            "enhance factor",
+        )?;
         let mut bindings = vec![Binding::new(0, SAMPLED, C)];
         if edges.enabled {
             bindings.push(Binding::new(1, SAMPLED, C));
