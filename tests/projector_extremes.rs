@@ -35,7 +35,7 @@ fn box_scene(size: DVec3, offset: DVec3) -> Scene {
 
 fn flat_scene(offset: DVec3) -> Scene {
     let mut b = SceneBuilder::new("flat");
-    let quad = vec![
+    let quad = [
         DVec3::ZERO,
         DVec3::new(2.0, 0.0, 0.0),
         DVec3::new(2.0, 1.0, 0.0),
