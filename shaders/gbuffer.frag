@@ -22,15 +22,24 @@ layout(set = 0, binding = 2) uniform sampler transfer_sampler;
 
 #ifdef ANALYTIC_CURVE
 // Control points of every analytically evaluated curve: (x, y, tangent,
-// 1 = linear segment to the next point).
+// 1 = linear segment to the next point). An anonymous block, so that
+// length() is available.
 layout(set = 0, binding = 3, std430) readonly buffer Curves {
-    vec4 points[];
-} curves;
+    vec4 curve_points[];
+};
+
+// Every index is clamped to the buffer: a SIMD rasterizer (lavapipe) runs
+// this for masked-off lanes too, with other objects' push constants, and an
+// unclamped load there reads far out of bounds.
+vec4 curve_point(uint k) {
+    return curve_points[min(k, uint(curve_points.length()) - 1u)];
+}
 
 // The monotone cubic Hermite of src/transfer.rs, in f32.
 float curve(uint first, uint count, float x) {
-    vec4 a = curves.points[first];
-    vec4 last = curves.points[first + count - 1u];
+    count = clamp(count, 1u, 64u);
+    vec4 a = curve_point(first);
+    vec4 last = curve_point(first + count - 1u);
     if (x <= a.x) {
         return a.y;
     }
@@ -38,7 +47,7 @@ float curve(uint first, uint count, float x) {
         return last.y;
     }
     for (uint k = 1u; k < count; k++) {
-        vec4 b = curves.points[first + k];
+        vec4 b = curve_point(first + k);
         if (x < b.x) {
             float h = b.x - a.x;
             float t = (x - a.x) / h;

@@ -39,6 +39,9 @@ pub struct RenderJob {
     pub validate: bool,
     pub device: Option<String>,
     pub frames: u32,
+    /// Frames rendered first and left out of the timing medians (the first
+    /// frame on lavapipe includes shader compilation).
+    pub warmup: u32,
     pub selection: Selection,
     pub read_gbuffer: bool,
     pub read_enhance: bool,
@@ -57,6 +60,7 @@ impl Default for RenderJob {
             validate: false,
             device: None,
             frames: 1,
+            warmup: 0,
             selection: Selection::default(),
             read_gbuffer: false,
             read_enhance: false,
@@ -84,6 +88,8 @@ pub struct RenderReport {
     pub enhance: Option<Vec<f32>>,
     /// The point GPU positions were relative to (for reconstructions).
     pub origin: glam::DVec3,
+    /// Median over the measured frames of the summed pass GPU times.
+    pub gpu_frame_ms: f64,
     /// Per pass, the median GPU time over the frames rendered.
     pub passes: Vec<PassTiming>,
     pub record_ms: f64,
@@ -150,15 +156,21 @@ pub fn render_scene(scene: Scene, mut style: Style, job: &RenderJob) -> Result<R
     let mut record = Vec::new();
     let mut total = Vec::new();
     let mut last = None;
-    for k in 0..frames {
-        let final_frame = k + 1 == frames;
+    let total_frames = frames + job.warmup;
+    let mut gpu_frame = Vec::new();
+    for k in 0..total_frames {
+        let final_frame = k + 1 == total_frames;
         let req = FrameRequest {
             output: final_frame,
             gbuffer: job.read_gbuffer && final_frame,
             enhance: job.read_enhance && final_frame,
         };
         let out = renderer.render(&scene, &camera, req).context("rendering a frame")?;
+        if k < job.warmup {
+            continue;
+        }
         names = out.passes.iter().map(|p| p.name).collect();
+        gpu_frame.push(out.passes.iter().filter_map(|p| p.gpu_ms).sum::<f64>());
         per_pass.resize(names.len(), Vec::new());
         for (slot, p) in per_pass.iter_mut().zip(&out.passes) {
             if let Some(ms) = p.gpu_ms {
@@ -192,6 +204,7 @@ pub fn render_scene(scene: Scene, mut style: Style, job: &RenderJob) -> Result<R
         enhance: last.enhance,
         origin,
         passes,
+        gpu_frame_ms: median(&gpu_frame),
         record_ms: median(&record),
         frame_ms: median(&total),
         images,
@@ -245,6 +258,18 @@ pub fn median(v: &[f64]) -> f64 {
 }
 
 impl RenderReport {
+    /// The frame as the accuracy comparison needs it; `None` without a
+    /// G-buffer read-back.
+    pub fn reference_frame(&self) -> Option<crate::accuracy::ReferenceFrame<'_>> {
+        Some(crate::accuracy::ReferenceFrame {
+            scene: &self.scene,
+            resolved: &self.resolved,
+            camera: &self.camera,
+            origin: self.origin,
+            gbuffer: self.gbuffer.as_ref()?,
+        })
+    }
+
     pub fn validation_counts(&self) -> (u32, u32) {
         self.validation.as_ref().map_or((0, 0), |l| (l.errors(), l.warnings()))
     }

@@ -3,6 +3,7 @@
 
 #![warn(unsafe_op_in_unsafe_fn)]
 
+pub mod accuracy;
 pub mod app;
 pub mod bench;
 pub mod camera;

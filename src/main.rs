@@ -41,6 +41,8 @@ enum Command {
 
 #[derive(Subcommand)]
 enum BenchCommand {
+    /// Error against the f64 reference against GPU time, per way of evaluating the gradient.
+    Accuracy(projtex::bench::accuracy::Args),
     /// Oriented-box volume against a thorough reference, and time per 100,000 vertices.
     Obb(projtex::bench::obb::Args),
 }
@@ -83,6 +85,9 @@ struct RenderArgs {
     /// Frames to render; timings are medians over them.
     #[arg(long, default_value_t = 1)]
     frames: u32,
+    /// Evaluate curve transfer functions in the shader instead of baking them.
+    #[arg(long)]
+    analytic_curves: bool,
     /// Object ids to highlight, comma-separated; the first is the reference.
     #[arg(long, value_delimiter = ',')]
     highlight: Vec<u32>,
@@ -93,6 +98,7 @@ fn run() -> Result<ExitCode> {
     match cli.command {
         Command::Bench { which } => {
             match which {
+                BenchCommand::Accuracy(a) => projtex::bench::accuracy::run(&a)?,
                 BenchCommand::Obb(a) => projtex::bench::obb::run(&a)?,
             }
             Ok(ExitCode::SUCCESS)
@@ -142,10 +148,14 @@ fn run() -> Result<ExitCode> {
                 reference: a.highlight.first().copied(),
                 ids: a.highlight.clone(),
             };
+            let mut settings = projtex::render::RenderSettings::new([a.width, a.height]);
+            if a.analytic_curves {
+                settings.curves = projtex::render::settings::CurveEval::Analytic;
+            }
             let job = RenderJob {
                 scene: a.scene.clone(),
                 style: a.style.clone(),
-                settings: projtex::render::RenderSettings::new([a.width, a.height]),
+                settings,
                 orbit: a.camera.unwrap_or_default(),
                 no_edges: a.no_edges,
                 no_unsharp: a.no_unsharp,

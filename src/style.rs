@@ -338,14 +338,13 @@ impl Style {
                 }
             };
             let where_ = || format!("object {} ({:?})", obj.id - 1, obj.name);
-            let gradient =
-                GradientParams::new(st.q.unwrap_or(0.0), st.f.unwrap_or(0.0), st.p.unwrap_or(1.0)).map_err(|e| {
-                    StyleError {
-                        file: self.file.clone(),
-                        path: where_(),
-                        message: e.to_string(),
-                    }
+            let mut gradient = GradientParams::new(st.q.unwrap_or(0.0), st.f.unwrap_or(0.0), st.p.unwrap_or(1.0))
+                .map_err(|e| StyleError {
+                    file: self.file.clone(),
+                    path: where_(),
+                    message: e.to_string(),
                 })?;
+            gradient.formula = st.formula.unwrap_or_default();
             let projector = default_projector(scene, obj, st).map_err(|e| StyleError {
                 file: self.file.clone(),
                 path: where_(),

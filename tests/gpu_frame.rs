@@ -214,3 +214,79 @@ fn validation_canary_counts_a_leak() {
     drop(device);
     assert!(log.errors() > 0, "the leak was not reported: {:?}", log.messages());
 }
+
+/// Every evaluation path of the frame matches the reference: analytic
+/// curves to within float rounding, 8-bit intensity to within half a step
+/// plus the f16 path's error, baked ω at 1024 texels in RMS.
+#[test]
+fn evaluation_paths_match_the_reference() {
+    use projtex::render::settings::{CurveEval, IntensityFormat, OmegaEval};
+    type Case = (&'static str, fn(&mut RenderJob), f64);
+    let cases: [Case; 3] = [
+        (
+            "analytic curves",
+            |j| j.settings.curves = CurveEval::Analytic,
+            1.0 / 255.0,
+        ),
+        (
+            "8-bit intensity",
+            |j| j.settings.intensity = IntensityFormat::Unorm8,
+            0.6 / 255.0,
+        ),
+        (
+            "baked ω, 1024 texels",
+            |j| j.settings.omega = OmegaEval::Baked { texels: 1024 },
+            f64::INFINITY,
+        ),
+    ];
+    for (name, change, max_error) in cases {
+        let mut j = job([200, 150]);
+        change(&mut j);
+        let r = app::render_scene(default_scene(), mixed_style(), &j).unwrap();
+        assert_validation_clean(&r);
+        let c = compare_with_reference(&r, 1e-5);
+        eprintln!(
+            "{name}: {} pixels, max {:.3}/255, rms {:.3}/255",
+            c.compared,
+            c.max_error * 255.0,
+            c.rms_error * 255.0
+        );
+        assert!(c.compared > 5_000, "{name}: {} pixels compared", c.compared);
+        assert!(c.max_error <= max_error, "{name}: max error {}", c.max_error);
+        assert!(c.rms_error <= 2.0 / 255.0, "{name}: rms error {}", c.rms_error);
+    }
+}
+
+/// `"formula": "paper-listing"` renders Listing 1 as printed: it matches
+/// its own f64 reference, and goes above the levels' top where the
+/// canonical formula never does.
+#[test]
+fn paper_listing_option_renders_the_listing() {
+    use projtex::math::gradient::Formula;
+    let v = json!({"defaults": {"gradient": {"q": 7, "f": 0.5, "p": 1, "levels": [0, 1], "formula": "paper-listing"}}});
+    let style = Style::from_value(&v, "listing", std::path::Path::new(".")).unwrap();
+    let r = app::render_scene(default_scene(), style, &job([200, 150])).unwrap();
+    assert_validation_clean(&r);
+    assert!(r
+        .resolved
+        .features
+        .iter()
+        .all(|f| f.gradient.formula == Formula::PaperListing));
+    let c = compare_with_reference(&r, 1e-5);
+    eprintln!(
+        "paper listing: {} pixels, max {:.3}/255, {} stiff",
+        c.compared,
+        c.max_error * 255.0,
+        c.stiff
+    );
+    assert!(c.max_error <= 1.0 / 255.0);
+    let above = r
+        .gbuffer
+        .as_ref()
+        .unwrap()
+        .intensity
+        .iter()
+        .filter(|&&i| i > 1.0)
+        .count();
+    assert!(above > 0, "the listing exceeds 1 near p = 1");
+}

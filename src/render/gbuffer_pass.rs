@@ -70,6 +70,13 @@ impl GBufferPass {
                 vk::ShaderStageFlags::FRAGMENT,
             ));
         }
+        if curves.is_some() {
+            bindings.push(Binding::new(
+                3,
+                vk::DescriptorType::STORAGE_BUFFER,
+                vk::ShaderStageFlags::FRAGMENT,
+            ));
+        }
         let set_layout = pipeline::set_layout(device, &bindings, "gbuffer set layout")?;
         let layout = pipeline::pipeline_layout(
             device,

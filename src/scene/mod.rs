@@ -81,6 +81,22 @@ impl Scene {
         self.objects.iter().find(|o| o.name == name)
     }
 
+    /// The same scene moved by `offset` in world space. GPU positions are
+    /// relative to the centre, so only the f64 placement changes.
+    pub fn translated(mut self, offset: DVec3) -> Self {
+        let shift = |b: &mut Aabb| {
+            b.min += offset;
+            b.max += offset;
+        };
+        self.centre += offset;
+        shift(&mut self.aabb);
+        for o in &mut self.objects {
+            shift(&mut o.aabb);
+            o.obb.centre += offset;
+        }
+        self
+    }
+
     /// Radius of the bounding sphere of the scene's AABB.
     pub fn radius(&self) -> f64 {
         (self.aabb.size().length() * 0.5).max(1e-30)

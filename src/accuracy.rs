@@ -1,0 +1,141 @@
+//! Per-pixel comparison of read-back G-buffer intensities with the f64
+//! reference, computed from each pixel's object and its world position
+//! reconstructed from depth.
+
+use glam::DVec3;
+
+use crate::camera::Camera;
+use crate::render::renderer::GBufferReadback;
+use crate::scene::Scene;
+use crate::style::Resolved;
+
+/// What a comparison needs of a rendered frame.
+#[derive(Clone, Copy)]
+pub struct ReferenceFrame<'a> {
+    pub scene: &'a Scene,
+    pub resolved: &'a Resolved,
+    pub camera: &'a Camera,
+    /// The point GPU positions were relative to.
+    pub origin: DVec3,
+    pub gbuffer: &'a GBufferReadback,
+}
+use crate::math::gradient::{band_edge_distance, band_edge_input_distance};
+use crate::math::stability::EDGE_ZONE;
+
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Comparison {
+    pub compared: usize,
+    /// Pixels where the reference changes by more than 1/255 within the
+    /// coordinate uncertainty, or that sit at an edge of (nearly) hard bands.
+    pub stiff: usize,
+    /// Largest |gpu − reference| over the compared pixels.
+    pub max_error: f64,
+    /// Root mean square error over the compared pixels.
+    pub rms_error: f64,
+    /// Largest distance of a stiff pixel's value beyond what it may be off:
+    /// 1/255 outside the reference's range over the uncertainty interval, or
+    /// one band plus 1/255 next to a band edge.
+    pub max_stiff_excess: f64,
+    /// Largest error of a stiff pixel next to a band edge, in bands (for
+    /// bands wider than 1/255; narrower ones are covered by the 1/255 slack).
+    pub max_stiff_bands: f64,
+    /// Pixels whose reconstructed point lies outside their object's box
+    /// (a wrong id, or a wrong reconstruction).
+    pub misplaced_ids: usize,
+}
+
+/// Compares every covered pixel with the reference. A pixel is "stiff"
+/// where the reference itself moves by more than 1/255 when the projected
+/// coordinate moves by `delta` (the f32 coordinate's uncertainty): there the
+/// GPU value must lie within the reference's range over [p − delta,
+/// p + delta], give or take 1/255.
+pub fn compare_gbuffer(r: &ReferenceFrame, delta: f64) -> Comparison {
+    let g = r.gbuffer;
+    let [w, h] = g.extent;
+    let mut c = Comparison::default();
+    let mut sum_sq = 0.0;
+    for y in 0..h {
+        for x in 0..w {
+            let k = (y * w + x) as usize;
+            let id = g.ids[k];
+            if id == 0 {
+                continue;
+            }
+            let obj = &r.scene.objects[id as usize - 1];
+            let world = r.origin + r.camera.unproject(r.origin, g.extent, x, y, g.depth[k] as f64);
+            let pad = obj.aabb.size().max_element() * 1e-3 + r.scene.radius() * 1e-5;
+            if !(world.cmpge(obj.aabb.min - DVec3::splat(pad)).all()
+                && world.cmple(obj.aabb.max + DVec3::splat(pad)).all())
+            {
+                c.misplaced_ids += 1;
+                continue;
+            }
+            let f = &r.resolved.features[id as usize - 1];
+            let p = f.projector.project(world).x;
+            let at = |p: f64| f.intensity_of_coordinate(&r.resolved.transfers, p);
+            let (v0, vm, vp) = (at(p), at(p - delta), at(p + delta));
+            let (lo, hi) = (v0.min(vm).min(vp), v0.max(vm).max(vp));
+            let gpu = g.intensity[k] as f64;
+            let err = (gpu - v0).abs();
+            let input = r.resolved.transfers[f.transfer].eval(p);
+            let band = if f.gradient.q > 0 {
+                (f.levels[1] - f.levels[0]) / f.gradient.q as f64
+            } else {
+                0.0
+            };
+            // Next to an edge of (nearly) hard bands, within the f32
+            // resolution of i^p · q, a pixel may take either band.
+            let jumps = f.gradient.q > 0 && f.gradient.f >= 0.99;
+            let at_edge = jumps
+                && (band_edge_distance(input, &f.gradient) < EDGE_ZONE
+                    || band_edge_input_distance(input, &f.gradient) < delta);
+            if at_edge {
+                c.stiff += 1;
+                if band > 1.0 / 255.0 {
+                    c.max_stiff_bands = c.max_stiff_bands.max(err / band);
+                }
+                c.max_stiff_excess = c.max_stiff_excess.max(err - band - 1.0 / 255.0).max(0.0);
+                continue;
+            }
+            if hi - lo > 1.0 / 255.0 {
+                c.stiff += 1;
+                let outside = (lo - gpu).max(gpu - hi).max(0.0);
+                c.max_stiff_excess = c.max_stiff_excess.max(outside - 1.0 / 255.0).max(0.0);
+                continue;
+            }
+            c.compared += 1;
+            c.max_error = c.max_error.max(err);
+            sum_sq += err * err;
+        }
+    }
+    c.rms_error = if c.compared > 0 {
+        (sum_sq / c.compared as f64).sqrt()
+    } else {
+        0.0
+    };
+    c
+}
+
+/// The reference value of every pixel of `r` (background where no object
+/// is), box-filtered by `factor` in each direction: the supersampled
+/// reference of an image `factor` times smaller.
+pub fn supersampled_reference(r: &ReferenceFrame, background: f64, factor: u32) -> Vec<f64> {
+    let g = r.gbuffer;
+    let [w, h] = g.extent;
+    let (ow, oh) = (w / factor, h / factor);
+    let mut out = vec![0.0; (ow * oh) as usize];
+    for y in 0..oh * factor {
+        for x in 0..ow * factor {
+            let k = (y * w + x) as usize;
+            let v = match g.ids[k] {
+                0 => background,
+                id => {
+                    let world = r.origin + r.camera.unproject(r.origin, g.extent, x, y, g.depth[k] as f64);
+                    r.resolved.features[id as usize - 1].intensity(&r.resolved.transfers, world)
+                }
+            };
+            out[((y / factor) * ow + x / factor) as usize] += v / (factor * factor) as f64;
+        }
+    }
+    out
+}

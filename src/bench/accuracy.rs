@@ -1,0 +1,434 @@
+//! `projtex bench accuracy`: error against run time for the ways a frame
+//! can evaluate the gradient, at a fixed scene and resolution.
+//!
+//! Each configuration renders the built-in assembly with a fixed style and
+//! reports (a) the max and RMS error in 1/255 units against the per-pixel
+//! f64 reference and (b) the GPU time of the G-buffer pass and of the whole
+//! frame (timestamps, median over the measured frames after warm-up).
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use glam::DVec3;
+use serde_json::json;
+
+use crate::accuracy::{compare_gbuffer, supersampled_reference, ReferenceFrame};
+use crate::app::{self, median};
+use crate::camera::{Camera, Orbit};
+use crate::gpu::{Device, Instance};
+use crate::plot::{Plot, Scale, Series};
+use crate::render::settings::{CurveEval, IntensityFormat, OmegaEval, Origin, RenderSettings};
+use crate::render::{FrameRequest, Renderer};
+use crate::scene::default_scene::default_scene;
+use crate::scene::Scene;
+use crate::style::Resolved;
+use crate::style::Style;
+
+/// Arguments of `projtex bench accuracy`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct Args {
+    /// Print one JSON object instead of the table.
+    #[arg(long)]
+    pub json: bool,
+    /// Also write the table as CSV.
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+    /// Also plot error (log scale) against frame time, one label per point.
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+    #[arg(long, default_value_t = 640)]
+    pub width: u32,
+    #[arg(long, default_value_t = 480)]
+    pub height: u32,
+    /// Measured frames per configuration (after two warm-up frames).
+    #[arg(long, default_value_t = 20)]
+    pub frames: u32,
+    /// Use the device whose name contains this text.
+    #[arg(long)]
+    pub device: Option<String>,
+}
+
+/// Texel counts compared for baked ω and baked γ.
+pub const TEXELS: [u32; 6] = [16, 32, 64, 128, 256, 1024];
+
+/// How far the offset scene is moved (CAD in millimetres placed in
+/// georeferenced coordinates).
+pub const OFFSET: DVec3 = DVec3::new(1e7, -3e6, 5e6);
+
+/// One measured configuration.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Row {
+    pub name: String,
+    pub group: &'static str,
+    /// In 1/255 units.
+    pub max_error: f64,
+    pub rms_error: f64,
+    /// Pixels left out of the error as stiff (band edges within the
+    /// coordinate's uncertainty).
+    pub stiff: usize,
+    pub compared: usize,
+    pub gbuffer_ms: f64,
+    pub frame_gpu_ms: f64,
+    pub frame_wall_ms: f64,
+}
+
+/// The fixed style: a smooth γ curve and a banded ω with a fade on every
+/// object, hard bands on every fifth.
+pub fn bench_style(texels: u32) -> Style {
+    let mut objects = Vec::new();
+    for k in (0..72).step_by(5) {
+        objects.push(json!({"index": k, "gradient": {"q": 4, "f": 1.0, "p": 1.0}}));
+    }
+    let v = json!({
+        "defaults": {
+            "gradient": {"q": 6, "f": 0.7, "p": 1.3, "levels": [0.25, 1.0]},
+            "transfer": {"curve": [[0, 0.05], [0.3, 0.55], [0.6, 0.7], [1, 1]]}
+        },
+        "objects": objects,
+        "transfer_texels": texels
+    });
+    Style::from_value(&v, "accuracy bench style", std::path::Path::new(".")).expect("the bench style is valid")
+}
+
+struct Config {
+    name: String,
+    group: &'static str,
+    scene: Scene,
+    style: Style,
+    settings: RenderSettings,
+    /// Compared with the supersampled reference through the output image.
+    supersampled: bool,
+}
+
+fn configs(extent: [u32; 2]) -> Vec<Config> {
+    let base = RenderSettings::new(extent);
+    let scene = default_scene();
+    let mut v = Vec::new();
+    let mut add = |name: String, group, scene: &Scene, style: Style, settings: RenderSettings, supersampled| {
+        v.push(Config {
+            name,
+            group,
+            scene: scene.clone(),
+            style,
+            settings,
+            supersampled,
+        });
+    };
+    add(
+        "default: omega shader, gamma baked 128, f16".into(),
+        "default",
+        &scene,
+        bench_style(128),
+        base.clone(),
+        false,
+    );
+    for n in TEXELS {
+        let s = RenderSettings {
+            omega: OmegaEval::Baked { texels: n },
+            ..base.clone()
+        };
+        add(
+            format!("omega baked {n}"),
+            "omega baked",
+            &scene,
+            bench_style(128),
+            s,
+            false,
+        );
+    }
+    for n in TEXELS {
+        add(
+            format!("gamma baked {n}"),
+            "gamma baked",
+            &scene,
+            bench_style(n),
+            base.clone(),
+            false,
+        );
+    }
+    add(
+        "gamma analytic".into(),
+        "gamma analytic",
+        &scene,
+        bench_style(128),
+        RenderSettings {
+            curves: CurveEval::Analytic,
+            ..base.clone()
+        },
+        false,
+    );
+    add(
+        "intensity 8-bit".into(),
+        "intensity",
+        &scene,
+        bench_style(128),
+        RenderSettings {
+            intensity: IntensityFormat::Unorm8,
+            ..base.clone()
+        },
+        false,
+    );
+    add(
+        "no MSAA (vs supersampled)".into(),
+        "msaa",
+        &scene,
+        bench_style(128),
+        base.clone(),
+        true,
+    );
+    add(
+        "4x MSAA (vs supersampled)".into(),
+        "msaa",
+        &scene,
+        bench_style(128),
+        RenderSettings {
+            samples: 4,
+            ..base.clone()
+        },
+        true,
+    );
+    let far = scene.clone().translated(OFFSET);
+    add(
+        "offset 1e7, rebased".into(),
+        "origin",
+        &far,
+        bench_style(128),
+        base.clone(),
+        false,
+    );
+    add(
+        "offset 1e7, world coordinates".into(),
+        "origin",
+        &far,
+        bench_style(128),
+        RenderSettings {
+            origin: Origin::World,
+            ..base
+        },
+        false,
+    );
+    v
+}
+
+/// Coordinate uncertainty used to set stiff pixels apart (as the tests do).
+const DELTA: f64 = 1e-5;
+
+/// Supersampling factor per axis of the MSAA pair's reference.
+const SUPERSAMPLE: u32 = 4;
+
+struct Live {
+    config: Config,
+    resolved: Resolved,
+    camera: Camera,
+    renderer: Renderer,
+    gbuffer_ms: Vec<f64>,
+    frame_gpu_ms: Vec<f64>,
+    frame_wall_ms: Vec<f64>,
+}
+
+fn style_for(c: &Config) -> Style {
+    let mut style = c.style.clone();
+    if c.supersampled {
+        // Compared through the output image: the enhancement would change it.
+        style.edges.enabled = false;
+        style.unsharp.enabled = false;
+    }
+    style
+}
+
+pub fn run(args: &Args) -> Result<()> {
+    let extent = [args.width, args.height];
+    let aspect = extent[0] as f64 / extent[1] as f64;
+    let instance = Instance::new(false)?;
+    let device = Device::new(instance, args.device.as_deref())?;
+    let device_name = format!("{} ({})", device.name, device.driver);
+
+    // One supersampled reference (16 samples per pixel) for the MSAA pair.
+    let reference = {
+        let scene = default_scene();
+        let mut style = bench_style(128);
+        style.edges.enabled = false;
+        style.unsharp.enabled = false;
+        let resolved = style.resolve(&scene)?;
+        let camera = app::default_camera(&scene, aspect, Orbit::default());
+        let big = RenderSettings::new([extent[0] * SUPERSAMPLE, extent[1] * SUPERSAMPLE]);
+        let mut r = Renderer::new(&device, &scene, &resolved, &style, big).context("the supersampled reference")?;
+        let out = r.render(
+            &scene,
+            &camera,
+            FrameRequest {
+                gbuffer: true,
+                ..Default::default()
+            },
+        )?;
+        let g = out.gbuffer.context("read back")?;
+        let frame = ReferenceFrame {
+            scene: &scene,
+            resolved: &resolved,
+            camera: &camera,
+            origin: r.origin(),
+            gbuffer: &g,
+        };
+        supersampled_reference(&frame, style.display.background[0], SUPERSAMPLE)
+    };
+
+    // Every configuration lives at once and frames are interleaved, so that
+    // load drifting on a noisy machine hits all of them alike.
+    let configs = configs(extent);
+    let count = configs.len();
+    let mut live = Vec::with_capacity(count);
+    for c in configs {
+        let style = style_for(&c);
+        let resolved = style.resolve(&c.scene)?;
+        let mut camera = app::default_camera(&c.scene, aspect, Orbit::default());
+        camera.depth = c.settings.depth;
+        let renderer = Renderer::new(&device, &c.scene, &resolved, &style, c.settings.clone())
+            .with_context(|| format!("configuration {:?}", c.name))?;
+        live.push(Live {
+            config: c,
+            resolved,
+            camera,
+            renderer,
+            gbuffer_ms: vec![],
+            frame_gpu_ms: vec![],
+            frame_wall_ms: vec![],
+        });
+    }
+    let warmup = 2;
+    for round in 0..warmup + args.frames {
+        eprint!(
+            "\rframe {}/{} of {count} configurations",
+            round + 1,
+            warmup + args.frames
+        );
+        for l in &mut live {
+            let out = l.renderer.render(&l.config.scene, &l.camera, FrameRequest::default())?;
+            if round < warmup {
+                continue;
+            }
+            let gpu = |name| out.passes.iter().find(|p| p.name == name).and_then(|p| p.gpu_ms);
+            l.gbuffer_ms.push(gpu("gbuffer").unwrap_or(f64::NAN));
+            l.frame_gpu_ms.push(out.passes.iter().filter_map(|p| p.gpu_ms).sum());
+            l.frame_wall_ms.push(out.record_ms + out.submit_wait_ms);
+        }
+    }
+    eprintln!();
+    let mut rows = Vec::new();
+    for l in &mut live {
+        let c = &l.config;
+        let req = FrameRequest {
+            gbuffer: !c.supersampled,
+            output: c.supersampled,
+            ..Default::default()
+        };
+        let out = l.renderer.render(&c.scene, &l.camera, req)?;
+        let (max_error, rms_error, stiff, compared) = if c.supersampled {
+            let img = out.image.context("read back")?;
+            let (mut max, mut sq) = (0.0f64, 0.0);
+            for (px, reference) in img.pixels().zip(&reference) {
+                let e = (px.0[0] as f64 / 255.0 - reference).abs();
+                max = max.max(e);
+                sq += e * e;
+            }
+            (max, (sq / reference.len() as f64).sqrt(), 0, reference.len())
+        } else {
+            let g = out.gbuffer.context("read back")?;
+            let frame = ReferenceFrame {
+                scene: &c.scene,
+                resolved: &l.resolved,
+                camera: &l.camera,
+                origin: l.renderer.origin(),
+                gbuffer: &g,
+            };
+            let cmp = compare_gbuffer(&frame, DELTA);
+            (cmp.max_error, cmp.rms_error, cmp.stiff, cmp.compared)
+        };
+        rows.push(Row {
+            name: c.name.clone(),
+            group: c.group,
+            max_error: max_error * 255.0,
+            rms_error: rms_error * 255.0,
+            stiff,
+            compared,
+            gbuffer_ms: median(&l.gbuffer_ms),
+            frame_gpu_ms: median(&l.frame_gpu_ms),
+            frame_wall_ms: median(&l.frame_wall_ms),
+        });
+    }
+    drop(live);
+    drop(device);
+    report(args, &rows, &device_name, extent)
+}
+
+fn report(args: &Args, rows: &[Row], device: &str, extent: [u32; 2]) -> Result<()> {
+    if args.json {
+        let v = json!({
+            "device": device,
+            "width": extent[0],
+            "height": extent[1],
+            "frames": args.frames,
+            "rows": rows.iter().map(|r| json!({
+                "name": r.name, "group": r.group,
+                "max_error_255": r.max_error, "rms_error_255": r.rms_error,
+                "stiff_pixels": r.stiff, "compared_pixels": r.compared,
+                "gbuffer_gpu_ms": r.gbuffer_ms, "frame_gpu_ms": r.frame_gpu_ms, "frame_wall_ms": r.frame_wall_ms,
+            })).collect::<Vec<_>>(),
+        });
+        println!("{}", serde_json::to_string_pretty(&v)?);
+    } else {
+        println!(
+            "accuracy against run time: {}×{}, median of {} interleaved frames per configuration after 2 warm-up frames, {device}",
+            extent[0], extent[1], args.frames
+        );
+        println!(
+            "(the two MSAA rows run without the enhancement pass and are compared through the 8-bit output image)"
+        );
+        println!(
+            "{:<44} {:>10} {:>10} {:>8} {:>11} {:>11} {:>11}",
+            "configuration", "max /255", "rms /255", "stiff", "gbuffer ms", "frame ms", "wall ms"
+        );
+        for r in rows {
+            println!(
+                "{:<44} {:>10.3} {:>10.3} {:>8} {:>11.2} {:>11.2} {:>11.2}",
+                r.name, r.max_error, r.rms_error, r.stiff, r.gbuffer_ms, r.frame_gpu_ms, r.frame_wall_ms
+            );
+        }
+    }
+    if let Some(path) = &args.csv {
+        let mut csv = String::from("configuration,group,max_error_255,rms_error_255,stiff_pixels,compared_pixels,gbuffer_gpu_ms,frame_gpu_ms,frame_wall_ms\n");
+        for r in rows {
+            csv.push_str(&format!(
+                "\"{}\",{},{},{},{},{},{},{},{}\n",
+                r.name,
+                r.group,
+                r.max_error,
+                r.rms_error,
+                r.stiff,
+                r.compared,
+                r.gbuffer_ms,
+                r.frame_gpu_ms,
+                r.frame_wall_ms
+            ));
+        }
+        crate::output::write_atomic(path, csv.as_bytes()).with_context(|| format!("writing {}", path.display()))?;
+    }
+    if let Some(path) = &args.plot {
+        let mut plot = Plot::new(
+            format!("error against GPU frame time, {}x{}", extent[0], extent[1]),
+            "GPU frame time (ms)",
+            "max error (1/255)",
+        );
+        plot.y_scale = Scale::Log10;
+        let mut groups: Vec<&str> = rows.iter().map(|r| r.group).collect();
+        groups.dedup();
+        for g in groups {
+            let pts: Vec<&Row> = rows.iter().filter(|r| r.group == g).collect();
+            plot.series.push(
+                Series::scatter(g, pts.iter().map(|r| (r.frame_gpu_ms, r.max_error.max(1e-3))).collect())
+                    .with_labels(pts.iter().map(|r| r.name.clone()).collect()),
+            );
+        }
+        plot.save_png(path, 1400, 900).map_err(anyhow::Error::msg)?;
+    }
+    Ok(())
+}
