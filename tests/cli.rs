@@ -166,3 +166,25 @@ fn info_json_has_counts_and_bounds() {
     assert!(v["per_object"][0]["obb"]["half_extents"].is_array());
     std::fs::remove_dir_all(&d).ok();
 }
+
+#[test]
+fn accuracy_bench_reports_every_configuration() {
+    let d = temp_dir("cli-bench-accuracy");
+    let o = projtex(
+        &d,
+        &[
+            "bench", "accuracy", "--json", "--width", "96", "--height", "72", "--frames", "1", "--csv", "acc.csv",
+            "--plot", "acc.png",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let rows = v["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 19);
+    let default = &rows[0];
+    assert!(default["max_error_255"].as_f64().unwrap() < 1.0, "{default}");
+    assert!(default["frame_gpu_ms"].as_f64().unwrap() > 0.0);
+    assert!(std::fs::read_to_string(d.join("acc.csv")).unwrap().lines().count() == 20);
+    assert!(image::open(d.join("acc.png")).is_ok());
+    std::fs::remove_dir_all(&d).ok();
+}

@@ -290,3 +290,30 @@ fn paper_listing_option_renders_the_listing() {
         .count();
     assert!(above > 0, "the listing exceeds 1 near p = 1");
 }
+
+/// 4× MSAA with every pass on is validation clean, and smooths edges: the
+/// output differs from the single-sampled one, mostly at silhouettes.
+#[test]
+fn msaa_frame_is_clean_and_resolves_edges() {
+    let mut j = RenderJob {
+        validate: true,
+        ..RenderJob::new([160, 120])
+    };
+    let single = app::render(&j).unwrap();
+    j.settings.samples = 4;
+    let msaa = app::render(&j).unwrap();
+    assert_validation_clean(&msaa);
+    let changed = single
+        .image
+        .pixels()
+        .zip(msaa.image.pixels())
+        .filter(|(a, b)| a != b)
+        .count();
+    assert!(changed > 100, "MSAA changed only {changed} pixels");
+    let mut standard = RenderJob {
+        validate: true,
+        ..RenderJob::new([160, 120])
+    };
+    standard.settings.depth = projtex::camera::DepthConvention::Standard;
+    assert_validation_clean(&app::render(&standard).unwrap());
+}
