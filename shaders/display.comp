@@ -31,8 +31,8 @@ layout(std430, push_constant) uniform DisplayPush {
     uvec4 info;      // width, height, reference object id, selection words
 } pc;
 
-vec3 shade(uint id, float intensity) {
-    vec3 color = (id == 0u) ? pc.background.rgb : vec3(intensity);
+vec3 shade(uint id, vec3 intensity) {
+    vec3 color = (id == 0u) ? pc.background.rgb : intensity;
 #ifdef HIGHLIGHT
     uint word = id >> 5u;
     if (id != 0u && word < pc.info.w && (selection.bits[word] & (1u << (id & 31u))) != 0u) {
@@ -53,7 +53,12 @@ void main() {
     // The third argument is the sample index for a multisampled texture
     // and the mip level otherwise.
     for (int s = 0; s < SAMPLES; s++) {
-        color += shade(texelFetch(id_texture, at, s).r, texelFetch(intensity_texture, at, s).r);
+#ifdef COLOR
+        vec3 intensity = texelFetch(intensity_texture, at, s).rgb;
+#else
+        vec3 intensity = vec3(texelFetch(intensity_texture, at, s).r);
+#endif
+        color += shade(texelFetch(id_texture, at, s).r, intensity);
     }
     color /= float(SAMPLES);
 #ifdef ENHANCE

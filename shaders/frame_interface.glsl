@@ -5,6 +5,7 @@ layout(set = 0, binding = 0, std140) uniform Camera {
     mat4 view_proj;
     vec4 eye;      // xyz: eye relative to the scene centre
     vec4 params;   // x: near plane distance
+    vec4 light;    // xyz: unit direction towards the Gooch key light
 } cam;
 
 layout(std430, push_constant) uniform ObjectPush {

@@ -6,8 +6,17 @@ layout(location = 0) in vec3 v_coord;
 layout(location = 1) in vec3 v_normal;
 layout(location = 2) in vec3 v_position;
 
-// The normal target exists only when normal edges are on.
+#if defined(PHONG) || defined(CEL) || defined(GOOCH)
+#define LIGHTING
+#endif
+
+// The normal target exists only when normal edges are on; the intensity
+// target holds a colour only when some object is Gooch-shaded.
+#ifdef COLOR
+layout(location = 0) out vec4 out_intensity;
+#else
 layout(location = 0) out float out_intensity;
+#endif
 #ifdef NORMALS
 layout(location = 1) out vec4 out_normal;
 layout(location = 2) out uint out_id;
@@ -73,8 +82,35 @@ const uint TRANSFER_ANALYTIC = 3u;
 // The layer holds the final intensity, levels(ω(γ(p))), baked.
 const uint BAKED_OMEGA = 4u;
 
+// Gooch et al. 1998 with a neutral gray object colour: cool blue to warm
+// yellow.
+const vec3 GOOCH_COOL = vec3(0.0, 0.0, 0.4) + 0.2 * vec3(0.75);
+const vec3 GOOCH_WARM = vec3(0.4, 0.4, 0.0) + 0.6 * vec3(0.75);
+
 void main() {
+#if defined(NORMALS) || defined(LIGHTING)
+    // Technical models come with inconsistent winding: orient the normal
+    // towards the eye instead of trusting gl_FrontFacing.
+    float len = length(v_normal);
+    vec3 n = (len > 0.0) ? v_normal / len : vec3(0.0);
+    vec3 to_eye = normalize(cam.eye.xyz - v_position);
+    if (dot(n, to_eye) < 0.0) {
+        n = -n;
+    }
+#endif
+    // The model's own intensity, before γ and ω (which apply to every
+    // model, as in the paper's Fig. 9).
+#if defined(PHONG)
+    // Diffuse only, a headlight.
+    float p = max(dot(n, to_eye), 0.0);
+#elif defined(CEL)
+    // Four steps of the headlight's N·L.
+    float p = min(floor(max(dot(n, to_eye), 0.0) * 4.0), 3.0) / 3.0;
+#elif defined(GOOCH)
+    float p = 0.5 * (1.0 + dot(n, cam.light.xyz));
+#else
     float p = v_coord.x;
+#endif
     float i = p;
     uint mode = obj.info.y;
     if (mode == TRANSFER_GRAY) {
@@ -94,8 +130,9 @@ void main() {
         i = curve(obj.info.z, obj.info.w, clamp(p, 0.0, 1.0));
     }
 #endif
+    float intensity;
     if (mode == BAKED_OMEGA) {
-        out_intensity = i;
+        intensity = i;
     } else {
         float w;
 #ifdef PAPER_LISTING
@@ -107,17 +144,19 @@ void main() {
 #else
         w = omega(i, obj.gradient.x, obj.gradient.y, obj.gradient.z);
 #endif
-        out_intensity = mix(obj.levels.x, obj.levels.y, w);
+        intensity = mix(obj.levels.x, obj.levels.y, w);
     }
+#ifdef COLOR
+#ifdef GOOCH
+    out_intensity = vec4(mix(GOOCH_COOL, GOOCH_WARM, intensity), 1.0);
+#else
+    out_intensity = vec4(vec3(intensity), 1.0);
+#endif
+#else
+    out_intensity = intensity;
+#endif
 
 #ifdef NORMALS
-    // Technical models come with inconsistent winding: orient the normal
-    // towards the eye instead of trusting gl_FrontFacing.
-    float len = length(v_normal);
-    vec3 n = (len > 0.0) ? v_normal / len : vec3(0.0);
-    if (dot(n, cam.eye.xyz - v_position) < 0.0) {
-        n = -n;
-    }
     out_normal = vec4(n, 0.0);
 #endif
     out_id = obj.info.x;

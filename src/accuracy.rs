@@ -7,6 +7,7 @@ use glam::DVec3;
 use crate::camera::Camera;
 use crate::render::renderer::GBufferReadback;
 use crate::scene::Scene;
+use crate::shading::ShadingModel;
 use crate::style::Resolved;
 
 /// What a comparison needs of a rendered frame.
@@ -42,6 +43,8 @@ pub struct Comparison {
     /// Pixels whose reconstructed point lies outside their object's box
     /// (a wrong id, or a wrong reconstruction).
     pub misplaced_ids: usize,
+    /// Pixels of objects with a normal-based shading model, not compared.
+    pub other_models: usize,
 }
 
 /// Compares every covered pixel with the reference. A pixel is "stiff"
@@ -71,6 +74,12 @@ pub fn compare_gbuffer(r: &ReferenceFrame, delta: f64) -> Comparison {
                 continue;
             }
             let f = &r.resolved.features[id as usize - 1];
+            if f.shading != ShadingModel::Gradient {
+                // Normal-based models need the surface normal, which a
+                // position reconstructed from depth does not give.
+                c.other_models += 1;
+                continue;
+            }
             let p = f.projector.project(world).x;
             let at = |p: f64| f.intensity_of_coordinate(&r.resolved.transfers, p);
             let (v0, vm, vp) = (at(p), at(p - delta), at(p + delta));

@@ -36,6 +36,9 @@ pub struct RenderJob {
     pub camera: Option<Camera>,
     pub no_edges: bool,
     pub no_unsharp: bool,
+    /// Overrides the style's default shading model (per-object choices in
+    /// the style still apply).
+    pub shading: Option<crate::shading::ShadingModel>,
     pub validate: bool,
     pub device: Option<String>,
     pub frames: u32,
@@ -57,6 +60,7 @@ impl Default for RenderJob {
             camera: None,
             no_edges: false,
             no_unsharp: false,
+            shading: None,
             validate: false,
             device: None,
             frames: 1,
@@ -122,6 +126,9 @@ pub fn render_scene(scene: Scene, mut style: Style, job: &RenderJob) -> Result<R
     }
     if job.no_unsharp {
         style.unsharp.enabled = false;
+    }
+    if let Some(m) = job.shading {
+        style.defaults.shading = Some(m);
     }
     let resolved = style.resolve(&scene)?;
     for (k, &id) in job.selection.ids.iter().enumerate() {

@@ -14,5 +14,6 @@ pub mod plot;
 pub mod render;
 pub mod scene;
 pub mod shaders;
+pub mod shading;
 pub mod style;
 pub mod transfer;

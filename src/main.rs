@@ -85,6 +85,10 @@ struct RenderArgs {
     /// Frames to render; timings are medians over them.
     #[arg(long, default_value_t = 1)]
     frames: u32,
+    /// Shading model for every object: gradient (default), phong, gooch or cel.
+    /// A style file's per-object choices still apply on top.
+    #[arg(long, value_parser = projtex::shading::ShadingModel::parse)]
+    shading: Option<projtex::shading::ShadingModel>,
     /// Evaluate curve transfer functions in the shader instead of baking them.
     #[arg(long)]
     analytic_curves: bool,
@@ -159,6 +163,7 @@ fn run() -> Result<ExitCode> {
                 orbit: a.camera.unwrap_or_default(),
                 no_edges: a.no_edges,
                 no_unsharp: a.no_unsharp,
+                shading: a.shading,
                 validate: a.validate,
                 device: a.device.clone(),
                 frames: a.frames,

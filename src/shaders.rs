@@ -12,15 +12,34 @@ pub fn variant(program: &str, enabled: &[&str]) -> &'static [u8] {
         .iter()
         .find(|(name, _, _)| *name == program)
         .unwrap_or_else(|| panic!("no shader program {program:?}"));
-    let mut mask = 0usize;
-    for e in enabled {
-        let bit = features
+    // Mixed radix over the groups, as build.rs numbers them.
+    let mut index = 0usize;
+    let mut weight = 1usize;
+    let mut matched = 0;
+    for group in features.iter() {
+        let options: Vec<&str> = group.split('|').collect();
+        let chosen: Vec<usize> = options
             .iter()
-            .position(|f| f == e)
-            .unwrap_or_else(|| panic!("{program} has no feature {e}"));
-        mask |= 1 << bit;
+            .enumerate()
+            .filter(|(_, o)| enabled.contains(o))
+            .map(|(k, _)| k)
+            .collect();
+        assert!(
+            chosen.len() <= 1,
+            "{program}: {group} are mutually exclusive, got {enabled:?}"
+        );
+        if let Some(k) = chosen.first() {
+            index += (k + 1) * weight;
+            matched += 1;
+        }
+        weight *= options.len() + 1;
     }
-    modules[mask]
+    assert_eq!(
+        matched,
+        enabled.len(),
+        "{program} lacks one of the features {enabled:?} (it has {features:?})"
+    );
+    modules[index]
 }
 
 /// Builds a feature list from (name, wanted) pairs.
@@ -30,6 +49,23 @@ pub fn features<'a>(flags: &[(&'a str, bool)]) -> Vec<&'a str> {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn variants_are_distinct_per_feature_set() {
+        let a = super::variant("gbuffer_frag", &[]);
+        let b = super::variant("gbuffer_frag", &["PHONG"]);
+        let c = super::variant("gbuffer_frag", &["GOOCH", "COLOR"]);
+        let d = super::variant("gbuffer_frag", &["COLOR", "GOOCH"]);
+        assert_ne!(a, b);
+        assert_ne!(b, c);
+        assert_eq!(c, d, "order does not matter");
+    }
+
+    #[test]
+    #[should_panic(expected = "mutually exclusive")]
+    fn exclusive_features_cannot_combine() {
+        super::variant("gbuffer_frag", &["PHONG", "CEL"]);
+    }
+
     #[test]
     fn every_variant_is_spirv() {
         for (name, _, modules) in super::generated::PROGRAMS {

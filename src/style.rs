@@ -12,7 +12,8 @@
 //!   "objects": [
 //!     { "name": "gear_large", "transfer": { "curve": [[0, 0.2], [1, 1]] } },
 //!     { "index": 3, "projector": { "direction": [0, 0, 1] } },
-//!     { "name": "housing", "visible": false }
+//!     { "name": "housing", "visible": false },
+//!     { "name": "pump_body", "shading": "gooch" }
 //!   ],
 //!   "enhance": {
 //!     "edges": { "enabled": true, "object_id": true, "normal_threshold": 0.35,
@@ -32,6 +33,7 @@ use serde_json::Value;
 use crate::math::gradient::{Formula, GradientParams};
 use crate::math::projector::{extent_along, Projector};
 use crate::scene::{Object, Scene};
+use crate::shading::ShadingModel;
 use crate::transfer::{check_curve, Interpolation, TransferFn, DEFAULT_TEXELS};
 
 /// A style error: the file, the key's path in it, and what is wrong.
@@ -69,6 +71,7 @@ pub struct ObjectStyle {
     pub anchor: Option<DVec3>,
     /// Hidden objects are not drawn (to look inside an assembly).
     pub visible: Option<bool>,
+    pub shading: Option<ShadingModel>,
 }
 
 impl ObjectStyle {
@@ -76,7 +79,7 @@ impl ObjectStyle {
         macro_rules! take {
             ($($f:ident),*) => { $( if o.$f.is_some() { self.$f = o.$f.clone(); } )* };
         }
-        take!(q, f, p, levels, formula, transfer, direction, symmetric, scale, anchor, visible);
+        take!(q, f, p, levels, formula, transfer, direction, symmetric, scale, anchor, visible, shading);
     }
 }
 
@@ -145,6 +148,7 @@ impl Default for Style {
                 scale: Some(1.0),
                 anchor: None,
                 visible: Some(true),
+                shading: Some(ShadingModel::Gradient),
             },
             overrides: Vec::new(),
             edges: EdgeSettings {
@@ -178,6 +182,7 @@ pub struct FeatureSet {
     /// Index into [`Resolved::transfers`].
     pub transfer: usize,
     pub visible: bool,
+    pub shading: ShadingModel,
 }
 
 impl FeatureSet {
@@ -225,12 +230,26 @@ impl Style {
         };
         root.keys(&r, &["defaults", "objects", "enhance", "display", "transfer_texels"])?;
         if let Some(d) = root.get("defaults") {
+            d.keys(&r, &["gradient", "transfer", "projector", "visible", "shading"])?;
+        }
+        if let Some(d) = root.get("defaults") {
             let patch = r.object_style(&d)?;
             style.defaults.overlay(&patch);
         }
         if let Some(objs) = root.get("objects") {
             for o in objs.array(&r)? {
-                o.keys(&r, &["name", "index", "gradient", "transfer", "projector", "visible"])?;
+                o.keys(
+                    &r,
+                    &[
+                        "name",
+                        "index",
+                        "gradient",
+                        "transfer",
+                        "projector",
+                        "visible",
+                        "shading",
+                    ],
+                )?;
                 let (sel, sel_path) = match (o.get("name"), o.get("index")) {
                     (Some(n), None) => (Selector::Name(n.string(&r)?.to_owned()), n.path),
                     (None, Some(i)) => (Selector::Index(i.count(&r)? as usize), i.path),
@@ -356,6 +375,7 @@ impl Style {
                 levels: st.levels.unwrap_or([0.0, 1.0]),
                 transfer,
                 visible: st.visible.unwrap_or(true),
+                shading: st.shading.unwrap_or_default(),
             });
         }
         Ok(Resolved { features, transfers })
@@ -456,6 +476,9 @@ impl Reader<'_> {
         }
         if let Some(v) = n.get("visible") {
             s.visible = Some(v.boolean(self)?);
+        }
+        if let Some(m) = n.get("shading") {
+            s.shading = Some(ShadingModel::parse(m.string(self)?).map_err(|e| self.err(&m.path, &e))?);
         }
         if let Some(p) = n.get("projector") {
             p.keys(self, &["direction", "symmetric", "scale", "anchor"])?;

@@ -317,3 +317,77 @@ fn msaa_frame_is_clean_and_resolves_edges() {
     standard.settings.depth = projtex::camera::DepthConvention::Standard;
     assert_validation_clean(&app::render(&standard).unwrap());
 }
+
+/// Phong, Cel and Gooch on a tilted quad, whose normal is known exactly,
+/// against the f64 reference of each model; γ and ω apply on top.
+#[test]
+fn comparison_models_match_their_reference() {
+    use glam::DVec3;
+    use projtex::scene::builder::{Primitive, SceneBuilder};
+    use projtex::shading::{key_light, ShadingModel};
+    let normal = DVec3::new(0.3, 0.5, 1.0).normalize();
+    let (u, v) = projtex::math::projector::orthonormal_frame(normal);
+    let corners: Vec<DVec3> = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
+        .iter()
+        .map(|&(a, b)| u * a + v * b)
+        .collect();
+    let mut b = SceneBuilder::new("quad");
+    b.add_object(
+        "quad",
+        None,
+        vec![Primitive {
+            positions: corners,
+            normals: Some(vec![normal; 4]),
+            indices: vec![0, 1, 2, 0, 2, 3],
+            source_vertices: 4,
+        }],
+    );
+    let scene = b.build();
+    for model in [ShadingModel::Phong, ShadingModel::Cel, ShadingModel::Gooch] {
+        let v = json!({"defaults": {"shading": model.name(), "gradient": {"q": 0, "p": 1.5, "levels": [0.1, 0.9]}}});
+        let style = Style::from_value(&v, "models", std::path::Path::new(".")).unwrap();
+        let r = app::render_scene(
+            scene.clone(),
+            style,
+            &RenderJob {
+                no_edges: true,
+                no_unsharp: true,
+                ..job([96, 96])
+            },
+        )
+        .unwrap();
+        assert_validation_clean(&r);
+        let g = r.gbuffer.as_ref().unwrap();
+        let f = &r.resolved.features[0];
+        let to_eye_cam = (r.camera.eye - r.camera.target).normalize();
+        let light = key_light(to_eye_cam, r.camera.up);
+        let (mut n, mut worst) = (0, 0.0f64);
+        for y in 0..96 {
+            for x in 0..96 {
+                let k = (y * 96 + x) as usize;
+                if g.ids[k] == 0 {
+                    continue;
+                }
+                let world = r.origin + r.camera.unproject(r.origin, g.extent, x, y, g.depth[k] as f64);
+                let to_eye = (r.camera.eye - world).normalize();
+                let facing = if normal.dot(to_eye) < 0.0 { -normal } else { normal };
+                let base = model.base_intensity(f.projector.project(world).x, facing, to_eye, light);
+                let mut expected = f.intensity_of_coordinate(&r.resolved.transfers, base);
+                if model == ShadingModel::Gooch {
+                    // The red channel of the cool-to-warm ramp.
+                    expected = 0.15 + (0.85 - 0.15) * expected;
+                }
+                // Cel steps are hard: pixels at a step may take either side.
+                let steps = facing.dot(to_eye).max(0.0) * 4.0;
+                let step_zone = model == ShadingModel::Cel && (steps - steps.round()).abs() < 1e-3;
+                if !step_zone {
+                    worst = worst.max((g.intensity[k] as f64 - expected).abs());
+                    n += 1;
+                }
+            }
+        }
+        eprintln!("{}: {n} pixels, max error {:.3}/255", model.name(), worst * 255.0);
+        assert!(n > 2000, "{}: {n} pixels", model.name());
+        assert!(worst <= 1.0 / 255.0, "{}: max error {}", model.name(), worst);
+    }
+}

@@ -138,6 +138,7 @@ impl DisplayPass {
                 ("ENHANCE", factor.is_some()),
                 ("HIGHLIGHT", selection.is_some()),
                 ("MSAA", targets.multisampled()),
+                ("COLOR", targets.color()),
             ]),
         );
         let pipeline = pipeline::compute_pipeline(device, &layout, spirv, "display pipeline")?;

@@ -10,6 +10,7 @@ use crate::gpu::pipeline::{self, Binding, DescriptorSets, DescriptorWrites};
 use crate::gpu::{Buffer, Device, GpuError, VkResultExt};
 use crate::scene::Scene;
 use crate::shaders;
+use crate::shading::ShadingModel;
 
 use super::geometry::Geometry;
 use super::gpu_types::ObjectPush;
@@ -20,7 +21,8 @@ use crate::camera::DepthConvention;
 pub struct GBufferPass {
     pub render_pass: RenderPass,
     framebuffer: Framebuffer,
-    pipeline: Pipeline,
+    /// One pipeline per shading model the scene uses, in model order.
+    pipelines: Vec<(ShadingModel, Pipeline)>,
     layout: PipelineLayout,
     sets: DescriptorSets,
     _set_layout: DescriptorSetLayout,
@@ -33,16 +35,46 @@ pub struct GBufferPass {
 const PUSH_STAGES: vk::ShaderStageFlags =
     vk::ShaderStageFlags::from_raw(vk::ShaderStageFlags::VERTEX.as_raw() | vk::ShaderStageFlags::FRAGMENT.as_raw());
 
+/// What the G-buffer pass's shaders must be able to do, and nothing more.
+pub struct GBufferFeatures<'a> {
+    pub transfer: Option<&'a TransferArray>,
+    pub curves: Option<&'a Buffer>,
+    pub paper_listing: bool,
+    pub depth: DepthConvention,
+    /// The shading models in use, sorted and deduplicated.
+    pub models: Vec<ShadingModel>,
+}
+
+/// The objects of a frame in drawing order: grouped by shading model, so
+/// that each pipeline is bound once.
+pub struct DrawList<'a> {
+    pub scene: &'a Scene,
+    pub pushes: &'a [ObjectPush],
+    pub models: &'a [ShadingModel],
+    pub order: &'a [u32],
+    pub visible: &'a [bool],
+}
+
+/// Objects sorted by shading model, keeping scene order within a model.
+pub fn draw_order(models: &[ShadingModel]) -> Vec<u32> {
+    let mut order: Vec<u32> = (0..models.len() as u32).collect();
+    order.sort_by_key(|&k| models[k as usize]);
+    order
+}
+
 impl GBufferPass {
     pub fn new(
         device: &Arc<Device>,
         targets: &GBufferTargets,
         camera: &Buffer,
-        transfer: Option<&TransferArray>,
-        curves: Option<&Buffer>,
-        paper_listing: bool,
-        depth: DepthConvention,
+        features: &GBufferFeatures,
     ) -> Result<Self, GpuError> {
+        let (transfer, curves, paper_listing, depth) = (
+            features.transfer,
+            features.curves,
+            features.paper_listing,
+            features.depth,
+        );
         let normals = targets.normal.is_some();
         let render_pass = create_render_pass(device, targets, depth)?;
         let mut views: Vec<vk::ImageView> = targets.colors().iter().map(|i| i.view).collect();
@@ -103,21 +135,29 @@ impl GBufferPass {
             writes = writes.buffer(set, 3, vk::DescriptorType::STORAGE_BUFFER, c.raw);
         }
         writes.submit(device);
-        let frag = shaders::variant(
-            "gbuffer_frag",
-            &shaders::features(&[
+        let color = features.models.contains(&ShadingModel::Gooch);
+        let mut pipelines = Vec::new();
+        for &model in &features.models {
+            let mut defines = shaders::features(&[
                 ("TRANSFER", transfer.is_some()),
                 ("NORMALS", normals),
                 ("PAPER_LISTING", paper_listing),
                 ("ANALYTIC_CURVE", curves.is_some()),
-            ]),
-        );
+                ("COLOR", color),
+            ]);
+            defines.extend(model.define());
+            let frag = shaders::variant("gbuffer_frag", &defines);
+            let name = format!("gbuffer {} pipeline", model.name());
+            pipelines.push((
+                model,
+                create_pipeline(device, &render_pass, &layout, frag, targets, depth, &name)?,
+            ));
+        }
         let color_count = targets.colors().len();
-        let pipeline = create_pipeline(device, &render_pass, &layout, frag, targets, depth)?;
         Ok(Self {
             render_pass,
             framebuffer,
-            pipeline,
+            pipelines,
             layout,
             sets,
             _set_layout: set_layout,
@@ -133,15 +173,7 @@ impl GBufferPass {
 
     /// Records the pass (Algorithm 1, lines 1–11). With `label_objects`,
     /// each object's draws get a debug label with its name.
-    pub fn record(
-        &self,
-        cmd: vk::CommandBuffer,
-        scene: &Scene,
-        geometry: &Geometry,
-        pushes: &[ObjectPush],
-        visible: &[bool],
-        label_objects: bool,
-    ) {
+    pub fn record(&self, cmd: vk::CommandBuffer, geometry: &Geometry, list: &DrawList, label_objects: bool) {
         let d = &self.device;
         let extent = self.extent;
         let mut clears = vec![vk::ClearValue {
@@ -176,8 +208,6 @@ impl GBufferPass {
         // object outlives the submission (the renderer owns them all).
         unsafe {
             d.raw.cmd_begin_render_pass(cmd, &begin, vk::SubpassContents::INLINE);
-            d.raw
-                .cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipeline.raw);
             d.raw.cmd_bind_descriptor_sets(
                 cmd,
                 vk::PipelineBindPoint::GRAPHICS,
@@ -191,7 +221,26 @@ impl GBufferPass {
             d.raw
                 .cmd_bind_index_buffer(cmd, geometry.indices.raw, 0, vk::IndexType::UINT32);
         }
-        for ((obj, push), _) in scene.objects.iter().zip(pushes).zip(visible).filter(|(_, &v)| v) {
+        let mut bound = None;
+        for &k in list.order {
+            let k = k as usize;
+            if !list.visible[k] {
+                continue;
+            }
+            let (obj, push, model) = (&list.scene.objects[k], &list.pushes[k], list.models[k]);
+            if bound != Some(model) {
+                let pipeline = self
+                    .pipelines
+                    .iter()
+                    .find(|(m, _)| *m == model)
+                    .expect("a pipeline per model in use");
+                // SAFETY: inside the render pass begun above.
+                unsafe {
+                    d.raw
+                        .cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.1.raw)
+                };
+                bound = Some(model);
+            }
             if label_objects {
                 d.begin_label(cmd, &obj.name);
             }
@@ -303,6 +352,7 @@ fn create_pipeline(
     frag_spirv: &[u8],
     targets: &GBufferTargets,
     depth_convention: DepthConvention,
+    name: &str,
 ) -> Result<Pipeline, GpuError> {
     let extent = targets.extent;
     let color_count = targets.colors().len();
@@ -410,5 +460,17 @@ fn create_pipeline(
     }
     .map_err(|(_, r)| r)
     .call("vkCreateGraphicsPipelines")?[0];
-    Ok(Pipeline::from_raw(device, raw, "gbuffer pipeline"))
+    Ok(Pipeline::from_raw(device, raw, name))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn draw_order_groups_models_and_keeps_scene_order() {
+        use ShadingModel::*;
+        let models = [Phong, Gradient, Phong, Cel, Gradient];
+        assert_eq!(draw_order(&models), vec![1, 4, 0, 2, 3]);
+    }
 }

@@ -14,6 +14,8 @@ pub struct CameraUniform {
     pub view_proj: [[f32; 4]; 4],
     pub eye: [f32; 4],
     pub params: [f32; 4],
+    /// Unit direction towards the Gooch key light.
+    pub light: [f32; 4],
 }
 
 /// `ObjectPush` in shaders/frame_interface.glsl (std430): one per object.
@@ -87,7 +89,7 @@ pub struct DisplayPush {
 }
 
 const _: () = {
-    assert!(std::mem::size_of::<CameraUniform>() == 96);
+    assert!(std::mem::size_of::<CameraUniform>() == 112);
     assert!(std::mem::size_of::<ObjectPush>() == 112);
     assert!(std::mem::size_of::<ObjectPush>() <= MAX_PUSH_CONSTANT_BYTES);
     assert!(std::mem::size_of::<BlurPush>() == 40);

@@ -17,7 +17,7 @@ use crate::transfer::TransferFn;
 
 use super::display_pass::DisplayPass;
 use super::enhance_pass::{DepthFrame, EnhancePass};
-use super::gbuffer_pass::GBufferPass;
+use super::gbuffer_pass::{draw_order, DrawList, GBufferFeatures, GBufferPass};
 use super::geometry::Geometry;
 use super::gpu_types::{CameraUniform, ObjectPush};
 use super::half::f16_to_f32;
@@ -26,6 +26,7 @@ use super::targets::GBufferTargets;
 use super::transfer_array::TransferArray;
 use super::transfer_plan::TransferPlan;
 use crate::math::gradient::Formula;
+use crate::shading::{key_light, ShadingModel};
 use glam::DVec3;
 
 /// What to read back after a frame.
@@ -92,6 +93,9 @@ pub struct Renderer {
     readbacks: Option<Readbacks>,
     pushes: Vec<ObjectPush>,
     visible: Vec<bool>,
+    /// Each object's shading model, and the objects grouped by model.
+    models: Vec<ShadingModel>,
+    order: Vec<u32>,
     settings: RenderSettings,
     device: Arc<Device>,
 }
@@ -168,21 +172,30 @@ impl Renderer {
             .features
             .iter()
             .any(|f| f.gradient.formula == Formula::PaperListing);
+        let models: Vec<ShadingModel> = resolved.features.iter().map(|f| f.shading).collect();
+        let mut models_in_use = models.clone();
+        models_in_use.sort();
+        models_in_use.dedup();
+        let order = draw_order(&models);
         let targets = GBufferTargets::new(
             device,
             settings.extent,
             style.edges.enabled,
             settings.intensity,
+            models_in_use.contains(&ShadingModel::Gooch),
             settings.samples,
         )?;
         let gbuffer = GBufferPass::new(
             device,
             &targets,
             &camera,
-            transfer.as_ref(),
-            curves.as_ref(),
-            paper_listing,
-            settings.depth,
+            &GBufferFeatures {
+                transfer: transfer.as_ref(),
+                curves: curves.as_ref(),
+                paper_listing,
+                depth: settings.depth,
+                models: models_in_use.clone(),
+            },
         )?;
         let enhance = EnhancePass::new(device, &targets, style.edges, style.unsharp)?;
         let max_id = scene.objects.len() as u32;
@@ -211,6 +224,8 @@ impl Renderer {
             readbacks: None,
             pushes,
             visible: resolved.features.iter().map(|f| f.visible).collect(),
+            models,
+            order,
             settings,
             device: device.clone(),
         })
@@ -308,6 +323,10 @@ impl Renderer {
         let uniform = CameraUniform {
             view_proj: vp.as_mat4().to_cols_array_2d(),
             eye: [eye.x, eye.y, eye.z, 1.0],
+            light: {
+                let l = key_light((camera.eye - camera.target).normalize_or(DVec3::Z), camera.up).as_vec3();
+                [l.x, l.y, l.z, 0.0]
+            },
             params: [camera.near as f32, extent[0] as f32, extent[1] as f32, 0.0],
         };
         self.camera.write(0, bytemuck::bytes_of(&uniform));
@@ -332,14 +351,15 @@ impl Renderer {
 
         d.begin_label(cmd, "gbuffer");
         self.timer.begin(cmd, "gbuffer");
-        self.gbuffer.record(
-            cmd,
+        let list = DrawList {
             scene,
-            &self.geometry,
-            &self.pushes,
-            &self.visible,
-            self.settings.label_objects,
-        );
+            pushes: &self.pushes,
+            models: &self.models,
+            order: &self.order,
+            visible: &self.visible,
+        };
+        self.gbuffer
+            .record(cmd, &self.geometry, &list, self.settings.label_objects);
         self.timer.end(cmd);
         d.end_label(cmd);
 
@@ -398,13 +418,22 @@ impl Renderer {
             None => None,
         };
         let unorm8 = self.settings.intensity == IntensityFormat::Unorm8;
+        // Colour targets are read back as their red channel: gray objects
+        // have r = g = b, and only those are compared with the reference.
+        let channels = if self.targets.color() { 4 } else { 1 };
         let gbuffer = rb.filter(|_| req.gbuffer).map(|rb| GBufferReadback {
             extent,
             intensity: if unorm8 {
-                rb.intensity.mapped().iter().map(|&x| x as f32 / 255.0).collect()
+                rb.intensity
+                    .mapped()
+                    .iter()
+                    .step_by(channels)
+                    .map(|&x| x as f32 / 255.0)
+                    .collect()
             } else {
                 bytemuck::cast_slice::<u8, u16>(rb.intensity.mapped())
                     .iter()
+                    .step_by(channels)
                     .map(|&x| f16_to_f32(x))
                     .collect()
             },

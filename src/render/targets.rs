@@ -13,10 +13,14 @@ pub const NORMAL_FORMAT: vk::Format = vk::Format::R16G16B16A16_SFLOAT;
 pub const ID_FORMAT: vk::Format = vk::Format::R32_UINT;
 pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
 
-pub fn intensity_format(f: IntensityFormat) -> vk::Format {
-    match f {
-        IntensityFormat::Float16 => vk::Format::R16_SFLOAT,
-        IntensityFormat::Unorm8 => vk::Format::R8_UNORM,
+/// The intensity target's format: one channel, or RGBA when some object
+/// is shaded in colour (Gooch).
+pub fn intensity_format(f: IntensityFormat, color: bool) -> vk::Format {
+    match (f, color) {
+        (IntensityFormat::Float16, false) => vk::Format::R16_SFLOAT,
+        (IntensityFormat::Float16, true) => vk::Format::R16G16B16A16_SFLOAT,
+        (IntensityFormat::Unorm8, false) => vk::Format::R8_UNORM,
+        (IntensityFormat::Unorm8, true) => vk::Format::R8G8B8A8_UNORM,
     }
 }
 
@@ -35,6 +39,7 @@ impl GBufferTargets {
         extent: [u32; 2],
         normals: bool,
         intensity: IntensityFormat,
+        color: bool,
         samples: u32,
     ) -> Result<Self, GpuError> {
         check_format(
@@ -44,7 +49,7 @@ impl GBufferTargets {
         )?;
         let samples = sample_count(device, samples)?;
         let single = samples == vk::SampleCountFlags::TYPE_1;
-        let color = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::SAMPLED;
+        let attachment = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::SAMPLED;
         // Multisampled images cannot be copied to buffers.
         let copy = if single {
             vk::ImageUsageFlags::TRANSFER_SRC
@@ -59,19 +64,27 @@ impl GBufferTargets {
         Ok(Self {
             intensity: Image::new(
                 device,
-                desc(intensity_format(intensity), color | copy),
+                desc(intensity_format(intensity, color), attachment | copy),
                 "gbuffer intensity",
             )?,
             normal: if normals {
-                Some(Image::new(device, desc(NORMAL_FORMAT, color), "gbuffer normal")?)
+                Some(Image::new(device, desc(NORMAL_FORMAT, attachment), "gbuffer normal")?)
             } else {
                 None
             },
-            id: Image::new(device, desc(ID_FORMAT, color | copy), "gbuffer object id")?,
+            id: Image::new(device, desc(ID_FORMAT, attachment | copy), "gbuffer object id")?,
             depth: Image::new(device, desc(DEPTH_FORMAT, depth_usage), "gbuffer depth")?,
             extent,
             samples,
         })
+    }
+
+    /// Whether the intensity target holds colours.
+    pub fn color(&self) -> bool {
+        matches!(
+            self.intensity.desc.format,
+            vk::Format::R16G16B16A16_SFLOAT | vk::Format::R8G8B8A8_UNORM
+        )
     }
 
     pub fn multisampled(&self) -> bool {
