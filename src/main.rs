@@ -45,6 +45,8 @@ enum BenchCommand {
     Accuracy(projtex::bench::accuracy::Args),
     /// Oriented-box volume against a thorough reference, and time per 100,000 vertices.
     Obb(projtex::bench::obb::Args),
+    /// Frames per second of every shading model on the paper's datasets (its Table 2).
+    Shading(projtex::bench::shading::Args),
 }
 
 #[derive(clap::Args)]
@@ -104,6 +106,7 @@ fn run() -> Result<ExitCode> {
             match which {
                 BenchCommand::Accuracy(a) => projtex::bench::accuracy::run(&a)?,
                 BenchCommand::Obb(a) => projtex::bench::obb::run(&a)?,
+                BenchCommand::Shading(a) => projtex::bench::shading::run(&a)?,
             }
             Ok(ExitCode::SUCCESS)
         }

@@ -12,16 +12,16 @@ use anyhow::{Context, Result};
 use glam::DVec3;
 use serde_json::json;
 
+use super::measure::{interleaved, Subject};
 use crate::accuracy::{compare_gbuffer, supersampled_reference, ReferenceFrame};
-use crate::app::{self, median};
-use crate::camera::{Camera, Orbit};
+use crate::app;
+use crate::camera::Orbit;
 use crate::gpu::{Device, Instance};
 use crate::plot::{Plot, Scale, Series};
 use crate::render::settings::{CurveEval, IntensityFormat, OmegaEval, Origin, RenderSettings};
 use crate::render::{FrameRequest, Renderer};
 use crate::scene::default_scene::default_scene;
 use crate::scene::Scene;
-use crate::style::Resolved;
 use crate::style::Style;
 
 /// Arguments of `projtex bench accuracy`.
@@ -216,16 +216,6 @@ const DELTA: f64 = 1e-5;
 /// Supersampling factor per axis of the MSAA pair's reference.
 const SUPERSAMPLE: u32 = 4;
 
-struct Live {
-    config: Config,
-    resolved: Resolved,
-    camera: Camera,
-    renderer: Renderer,
-    gbuffer_ms: Vec<f64>,
-    frame_gpu_ms: Vec<f64>,
-    frame_wall_ms: Vec<f64>,
-}
-
 fn style_for(c: &Config) -> Style {
     let mut style = c.style.clone();
     if c.supersampled {
@@ -275,53 +265,36 @@ pub fn run(args: &Args) -> Result<()> {
     // Every configuration lives at once and frames are interleaved, so that
     // load drifting on a noisy machine hits all of them alike.
     let configs = configs(extent);
-    let count = configs.len();
-    let mut live = Vec::with_capacity(count);
-    for c in configs {
-        let style = style_for(&c);
+    let mut subjects = Vec::with_capacity(configs.len());
+    let mut resolved_sets = Vec::with_capacity(configs.len());
+    for c in &configs {
+        let style = style_for(c);
         let resolved = style.resolve(&c.scene)?;
         let mut camera = app::default_camera(&c.scene, aspect, Orbit::default());
         camera.depth = c.settings.depth;
         let renderer = Renderer::new(&device, &c.scene, &resolved, &style, c.settings.clone())
             .with_context(|| format!("configuration {:?}", c.name))?;
-        live.push(Live {
-            config: c,
-            resolved,
+        subjects.push(Subject {
+            scene: c.scene.clone(),
             camera,
             renderer,
-            gbuffer_ms: vec![],
-            frame_gpu_ms: vec![],
-            frame_wall_ms: vec![],
         });
+        resolved_sets.push(resolved);
     }
-    let warmup = 2;
-    for round in 0..warmup + args.frames {
-        eprint!(
-            "\rframe {}/{} of {count} configurations",
-            round + 1,
-            warmup + args.frames
-        );
-        for l in &mut live {
-            let out = l.renderer.render(&l.config.scene, &l.camera, FrameRequest::default())?;
-            if round < warmup {
-                continue;
-            }
-            let gpu = |name| out.passes.iter().find(|p| p.name == name).and_then(|p| p.gpu_ms);
-            l.gbuffer_ms.push(gpu("gbuffer").unwrap_or(f64::NAN));
-            l.frame_gpu_ms.push(out.passes.iter().filter_map(|p| p.gpu_ms).sum());
-            l.frame_wall_ms.push(out.record_ms + out.submit_wait_ms);
-        }
-    }
-    eprintln!();
+    let label = format!("{} configurations", configs.len());
+    let timings = interleaved(&mut subjects, 2, args.frames, &label)?;
     let mut rows = Vec::new();
-    for l in &mut live {
-        let c = &l.config;
+    for ((c, s), (resolved, t)) in configs
+        .iter()
+        .zip(&mut subjects)
+        .zip(resolved_sets.iter().zip(&timings))
+    {
         let req = FrameRequest {
             gbuffer: !c.supersampled,
             output: c.supersampled,
             ..Default::default()
         };
-        let out = l.renderer.render(&c.scene, &l.camera, req)?;
+        let out = s.renderer.render(&c.scene, &s.camera, req)?;
         let (max_error, rms_error, stiff, compared) = if c.supersampled {
             let img = out.image.context("read back")?;
             let (mut max, mut sq) = (0.0f64, 0.0);
@@ -335,9 +308,9 @@ pub fn run(args: &Args) -> Result<()> {
             let g = out.gbuffer.context("read back")?;
             let frame = ReferenceFrame {
                 scene: &c.scene,
-                resolved: &l.resolved,
-                camera: &l.camera,
-                origin: l.renderer.origin(),
+                resolved,
+                camera: &s.camera,
+                origin: s.renderer.origin(),
                 gbuffer: &g,
             };
             let cmp = compare_gbuffer(&frame, DELTA);
@@ -350,12 +323,12 @@ pub fn run(args: &Args) -> Result<()> {
             rms_error: rms_error * 255.0,
             stiff,
             compared,
-            gbuffer_ms: median(&l.gbuffer_ms),
-            frame_gpu_ms: median(&l.frame_gpu_ms),
-            frame_wall_ms: median(&l.frame_wall_ms),
+            gbuffer_ms: t.median_gbuffer(),
+            frame_gpu_ms: t.median_frame_gpu(),
+            frame_wall_ms: t.median_wall(),
         });
     }
-    drop(live);
+    drop(subjects);
     drop(device);
     report(args, &rows, &device_name, extent)
 }

@@ -2,4 +2,7 @@
 //! plots). Speed goals are checked here, never by timed unit tests.
 
 pub mod accuracy;
+pub mod datasets;
+pub mod measure;
 pub mod obb;
+pub mod shading;

@@ -97,6 +97,30 @@ impl Scene {
         self
     }
 
+    /// The whole scene as one object drawn with one call: the limit that
+    /// per-object drawing is measured against.
+    pub fn merged(&self) -> Scene {
+        let points: Vec<DVec3> = (0..self.positions.len() as u32)
+            .map(|v| self.world_position(v))
+            .collect();
+        let mut s = self.clone();
+        s.objects = vec![Object {
+            id: 1,
+            name: format!("{} (merged)", self.name),
+            node: None,
+            draws: vec![Draw {
+                first_index: 0,
+                index_count: self.indices.len() as u32,
+            }],
+            first_vertex: 0,
+            vertex_count: self.positions.len() as u32,
+            aabb: self.aabb,
+            obb: Obb::fit(&points),
+        }];
+        s.stats.draws = 1;
+        s
+    }
+
     /// Radius of the bounding sphere of the scene's AABB.
     pub fn radius(&self) -> f64 {
         (self.aabb.size().length() * 0.5).max(1e-30)

@@ -1,0 +1,253 @@
+//! `projtex bench shading`: the paper's Table 2 redone. Frames per second
+//! of each shading model, with and without the enhancement pass, on the
+//! five Table 1 datasets (generated with exactly their counts) and the
+//! shared real models, at 1600×1200 with the whole model visible, no
+//! culling and every object with its own feature set (the paper's worst
+//! case); and the same scene merged into one object as the limit.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use serde_json::json;
+
+use super::datasets::{generate, TABLE_1};
+use super::measure::{interleaved, Subject};
+use crate::app::{self, load_scene};
+use crate::camera::Orbit;
+use crate::gpu::{Device, Instance};
+use crate::render::{RenderSettings, Renderer};
+use crate::scene::Scene;
+use crate::shading::ShadingModel;
+use crate::style::Style;
+
+#[derive(clap::Args, Debug, Clone)]
+pub struct Args {
+    #[arg(long)]
+    pub json: bool,
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+    #[arg(long, default_value_t = 1600)]
+    pub width: u32,
+    #[arg(long, default_value_t = 1200)]
+    pub height: u32,
+    /// Measured frames per configuration (after two warm-up frames).
+    #[arg(long, default_value_t = 30)]
+    pub frames: u32,
+    /// Leave out the shared real models (for a quick run).
+    #[arg(long)]
+    pub generated_only: bool,
+    #[arg(long)]
+    pub device: Option<String>,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Row {
+    pub dataset: String,
+    pub objects: usize,
+    pub vertices: u64,
+    pub triangles: u64,
+    /// A shading model's name, or "merged" for the one-object limit.
+    pub technique: String,
+    pub enhance: bool,
+    pub gpu_fps: f64,
+    pub wall_fps: f64,
+    pub gbuffer_ms: f64,
+    pub enhance_ms: f64,
+}
+
+/// Every object gets its own feature set: the parameters vary with the
+/// index, so no two neighbours share push constants.
+pub fn per_object_style(objects: usize, model: ShadingModel, enhance: bool) -> Style {
+    let list: Vec<_> = (0..objects)
+        .map(|k| {
+            json!({"index": k, "gradient": {"q": 3 + k % 5, "f": 0.2 + 0.1 * (k % 5) as f64, "p": 0.8 + 0.1 * (k % 7) as f64}})
+        })
+        .collect();
+    let v = json!({"defaults": {"shading": model.name()}, "objects": list});
+    let mut style = Style::from_value(&v, "shading bench style", std::path::Path::new(".")).expect("valid");
+    style.edges.enabled = enhance;
+    style.unsharp.enabled = enhance;
+    style
+}
+
+fn datasets(args: &Args) -> Result<Vec<Scene>> {
+    let mut v = Vec::new();
+    for (name, o, vert, f) in TABLE_1 {
+        v.push(generate(name, o, vert, f).map_err(anyhow::Error::msg)?);
+    }
+    if !args.generated_only {
+        let dir = std::env::var_os("PROJTEX_MODELS")
+            .map(PathBuf::from)
+            .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/models"));
+        for f in [
+            "2CylinderEngine/2CylinderEngine.gltf",
+            "OpenMATERIAL_truck/truck_example.gltf",
+            "ToyCar/ToyCar.gltf",
+            "WestRiverSideHospital/electrical.gltf",
+        ] {
+            let p = dir.join(f);
+            v.push(load_scene(Some(&p)).with_context(|| format!("loading {} (set PROJTEX_MODELS)", p.display()))?);
+        }
+    }
+    Ok(v)
+}
+
+pub fn run(args: &Args) -> Result<()> {
+    let extent = [args.width, args.height];
+    let aspect = extent[0] as f64 / extent[1] as f64;
+    let instance = Instance::new(false)?;
+    let device = Device::new(instance, args.device.as_deref())?;
+    let device_name = format!("{} ({})", device.name, device.driver);
+    let mut rows = Vec::new();
+    let sets = datasets(args)?;
+    let count = sets.len();
+    for (d, scene) in sets.into_iter().enumerate() {
+        let camera = app::default_camera(&scene, aspect, Orbit::default());
+        // (technique, enhance, scene) per configuration of this dataset.
+        let mut configs: Vec<(String, bool, Scene, Style)> = Vec::new();
+        for model in ShadingModel::ALL {
+            for enhance in [false, true] {
+                configs.push((
+                    model.name().into(),
+                    enhance,
+                    scene.clone(),
+                    per_object_style(scene.objects.len(), model, enhance),
+                ));
+            }
+        }
+        let merged = scene.merged();
+        for enhance in [false, true] {
+            configs.push((
+                "merged".into(),
+                enhance,
+                merged.clone(),
+                per_object_style(1, ShadingModel::Gradient, enhance),
+            ));
+        }
+        let mut subjects = Vec::new();
+        for (_, _, s, style) in &configs {
+            let resolved = style.resolve(s)?;
+            let renderer = Renderer::new(&device, s, &resolved, style, RenderSettings::new(extent))?;
+            subjects.push(Subject {
+                scene: s.clone(),
+                camera,
+                renderer,
+            });
+        }
+        let label = format!("dataset {}/{count} {}", d + 1, scene.name);
+        let timings = interleaved(&mut subjects, 2, args.frames, &label)?;
+        drop(subjects);
+        for ((technique, enhance, s, _), t) in configs.into_iter().zip(timings) {
+            rows.push(Row {
+                dataset: scene.name.clone(),
+                objects: s.objects.len(),
+                vertices: scene.stats.vertices,
+                triangles: scene.stats.triangles,
+                technique,
+                enhance,
+                gpu_fps: 1000.0 / t.median_frame_gpu(),
+                wall_fps: 1000.0 / t.median_wall(),
+                gbuffer_ms: t.median_gbuffer(),
+                enhance_ms: t.median_enhance(),
+            });
+        }
+    }
+    drop(device);
+    report(args, &rows, &device_name, extent)
+}
+
+/// Gradient FPS over Phong FPS per dataset and enhancement setting, from
+/// GPU timestamps and from the wall clock.
+pub fn ratios(rows: &[Row]) -> Vec<(String, bool, f64, f64)> {
+    let mut out = Vec::new();
+    for r in rows.iter().filter(|r| r.technique == "gradient") {
+        if let Some(p) = rows
+            .iter()
+            .find(|p| p.dataset == r.dataset && p.enhance == r.enhance && p.technique == "phong")
+        {
+            out.push((
+                r.dataset.clone(),
+                r.enhance,
+                r.gpu_fps / p.gpu_fps,
+                r.wall_fps / p.wall_fps,
+            ));
+        }
+    }
+    out
+}
+
+fn report(args: &Args, rows: &[Row], device: &str, extent: [u32; 2]) -> Result<()> {
+    let ratios = ratios(rows);
+    if args.json {
+        let v = json!({
+            "device": device, "width": extent[0], "height": extent[1], "frames": args.frames,
+            "rows": rows.iter().map(|r| json!({
+                "dataset": r.dataset, "objects": r.objects, "vertices": r.vertices, "triangles": r.triangles,
+                "technique": r.technique, "enhance": r.enhance, "gpu_fps": r.gpu_fps, "wall_fps": r.wall_fps,
+                "gbuffer_gpu_ms": r.gbuffer_ms, "enhance_gpu_ms": r.enhance_ms,
+            })).collect::<Vec<_>>(),
+            "gradient_over_phong": ratios.iter().map(|(d, e, g, w)| json!({"dataset": d, "enhance": e, "gpu": g, "wall": w})).collect::<Vec<_>>(),
+        });
+        println!("{}", serde_json::to_string_pretty(&v)?);
+    } else {
+        println!(
+            "shading models: {}×{}, median of {} interleaved frames after 2 warm-up frames, {device}",
+            extent[0], extent[1], args.frames
+        );
+        println!(
+            "{:<24} {:>7} {:>9} {:>9} {:<9} {:>7} {:>9} {:>9} {:>11} {:>11}",
+            "dataset",
+            "objects",
+            "vertices",
+            "faces",
+            "technique",
+            "enhance",
+            "GPU fps",
+            "wall fps",
+            "gbuffer ms",
+            "enhance ms"
+        );
+        for r in rows {
+            println!(
+                "{:<24} {:>7} {:>9} {:>9} {:<9} {:>7} {:>9.1} {:>9.1} {:>11.2} {:>11.2}",
+                r.dataset,
+                r.objects,
+                r.vertices,
+                r.triangles,
+                r.technique,
+                if r.enhance { "on" } else { "off" },
+                r.gpu_fps,
+                r.wall_fps,
+                r.gbuffer_ms,
+                r.enhance_ms
+            );
+        }
+        println!("\nGradient / Phong (goal: at least 0.98):");
+        println!("{:<24} {:>7} {:>9} {:>9}", "dataset", "enhance", "GPU", "wall");
+        for (d, e, g, w) in &ratios {
+            println!("{d:<24} {:>7} {g:>9.3} {w:>9.3}", if *e { "on" } else { "off" });
+        }
+    }
+    if let Some(path) = &args.csv {
+        let mut csv = String::from(
+            "dataset,objects,vertices,faces,technique,enhance,gpu_fps,wall_fps,gbuffer_gpu_ms,enhance_gpu_ms\n",
+        );
+        for r in rows {
+            csv.push_str(&format!(
+                "{},{},{},{},{},{},{},{},{},{}\n",
+                r.dataset,
+                r.objects,
+                r.vertices,
+                r.triangles,
+                r.technique,
+                r.enhance,
+                r.gpu_fps,
+                r.wall_fps,
+                r.gbuffer_ms,
+                r.enhance_ms
+            ));
+        }
+        crate::output::write_atomic(path, csv.as_bytes()).with_context(|| format!("writing {}", path.display()))?;
+    }
+    Ok(())
+}
