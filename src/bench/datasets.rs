@@ -31,7 +31,10 @@ fn unit(seed: u64) -> f64 {
 /// unwelded one by one until the vertex count is reached (technical
 /// exports often carry more vertices than faces for the same reason: hard
 /// edges split vertices).
-pub fn tube_part(vertices: usize, faces: usize) -> Result<(Vec<DVec3>, Vec<DVec3>, Vec<u32>), String> {
+/// Positions, normals and triangle indices of one part.
+pub type Part = (Vec<DVec3>, Vec<DVec3>, Vec<u32>);
+
+pub fn tube_part(vertices: usize, faces: usize) -> Result<Part, String> {
     let faces = faces.max(1);
     let cells = faces.div_ceil(2);
     let cols = ((cells as f64).sqrt().ceil() as usize).max(1);

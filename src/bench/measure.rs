@@ -51,7 +51,7 @@ impl Timings {
 /// A one-line progress bar on stderr.
 pub fn progress(label: &str, done: usize, total: usize) {
     let width = 30;
-    let filled = if total == 0 { width } else { done * width / total };
+    let filled = (done * width).checked_div(total).unwrap_or(width);
     eprint!(
         "\r[{}{}] {done}/{total} {label:<40}",
         "#".repeat(filled),
