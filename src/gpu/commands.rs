@@ -5,7 +5,7 @@ use std::sync::Arc;
 use ash::vk;
 
 use super::barrier::{image_barrier, Access};
-use super::handles::{CommandPool, Fence};
+use super::handles::{CommandPool, Fence, Pipeline, PipelineLayout};
 use super::image::Image;
 use super::{Device, GpuError, VkResultExt};
 
@@ -110,6 +110,29 @@ impl CommandContext {
                 &[],
             )
         };
+    }
+
+    /// Binds a compute pipeline with its sets and push constants and
+    /// dispatches `groups` workgroups: every compute pass does exactly this.
+    pub fn dispatch(
+        &self,
+        pipeline: &Pipeline,
+        layout: &PipelineLayout,
+        sets: &[vk::DescriptorSet],
+        push: &[u8],
+        groups: [u32; 3],
+    ) {
+        let d = &self.device.raw;
+        // SAFETY: `cmd` is recording outside a render pass; the caller's
+        // pipeline, layout and sets outlive the submission.
+        unsafe {
+            d.cmd_bind_pipeline(self.cmd, vk::PipelineBindPoint::COMPUTE, pipeline.raw);
+            d.cmd_bind_descriptor_sets(self.cmd, vk::PipelineBindPoint::COMPUTE, layout.raw, 0, sets, &[]);
+            if !push.is_empty() {
+                d.cmd_push_constants(self.cmd, layout.raw, vk::ShaderStageFlags::COMPUTE, 0, push);
+            }
+            d.cmd_dispatch(self.cmd, groups[0], groups[1], groups[2]);
+        }
     }
 
     pub fn pool(&self) -> vk::CommandPool {

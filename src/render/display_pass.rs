@@ -56,7 +56,6 @@ pub struct DisplayPass {
     /// The selection bits and their word count; bound at binding 4.
     _selection: Option<(Buffer, u32)>,
     push: DisplayPush,
-    device: Arc<Device>,
 }
 
 impl DisplayPass {
@@ -163,7 +162,6 @@ impl DisplayPass {
             output,
             _selection: selection,
             push,
-            device: device.clone(),
         })
     }
 
@@ -174,26 +172,15 @@ impl DisplayPass {
     /// Records the pass (Algorithm 1, line 13); leaves the output image
     /// written in GENERAL layout.
     pub fn record(&self, ctx: &CommandContext) {
-        let d = &self.device;
-        let cmd = ctx.cmd;
         let [gx, gy] = dispatch_size([self.push.info[0], self.push.info[1]]);
         ctx.image_barrier(&self.output, Access::Nothing, Access::ComputeStorageWrite);
-        // SAFETY: `cmd` is recording outside a render pass.
-        unsafe {
-            d.raw
-                .cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, self.pipeline.raw);
-            d.raw.cmd_bind_descriptor_sets(
-                cmd,
-                vk::PipelineBindPoint::COMPUTE,
-                self.layout.raw,
-                0,
-                &self.sets.sets,
-                &[],
-            );
-            d.raw
-                .cmd_push_constants(cmd, self.layout.raw, C, 0, bytemuck::bytes_of(&self.push));
-            d.raw.cmd_dispatch(cmd, gx, gy, 1);
-        }
+        ctx.dispatch(
+            &self.pipeline,
+            &self.layout,
+            &self.sets.sets,
+            bytemuck::bytes_of(&self.push),
+            [gx, gy, 1],
+        );
     }
 }
 

@@ -55,7 +55,6 @@ pub struct EnhancePass {
     pub factor: Image,
     edges: EdgeSettings,
     lambda: f32,
-    device: Arc<Device>,
 }
 
 /// Workgroups covering `extent` with 16×16 groups, rounded up.
@@ -145,7 +144,6 @@ impl EnhancePass {
             factor,
             edges,
             lambda: unsharp.lambda as f32,
-            device: device.clone(),
         }))
     }
 
@@ -161,8 +159,6 @@ impl EnhancePass {
     /// Records the pass (Algorithm 1, line 12); leaves `factor` readable by
     /// the display pass.
     pub fn record(&self, ctx: &CommandContext, extent: [u32; 2], depth: DepthFrame) {
-        let d = &self.device;
-        let cmd = ctx.cmd;
         let [gx, gy] = dispatch_size(extent);
         if let Some(b) = &self.blur {
             b.record(ctx, extent, depth);
@@ -180,23 +176,13 @@ impl EnhancePass {
             inv_scale: depth.inv_scale,
             id_edges: self.edges.object_id as u32,
         };
-        // SAFETY: `cmd` is recording outside a render pass; the bound
-        // objects live as long as the pass.
-        unsafe {
-            d.raw
-                .cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, self.pipeline.raw);
-            d.raw.cmd_bind_descriptor_sets(
-                cmd,
-                vk::PipelineBindPoint::COMPUTE,
-                self.layout.raw,
-                0,
-                &self.sets.sets,
-                &[],
-            );
-            d.raw
-                .cmd_push_constants(cmd, self.layout.raw, C, 0, bytemuck::bytes_of(&push));
-            d.raw.cmd_dispatch(cmd, gx, gy, 1);
-        }
+        ctx.dispatch(
+            &self.pipeline,
+            &self.layout,
+            &self.sets.sets,
+            bytemuck::bytes_of(&push),
+            [gx, gy, 1],
+        );
         ctx.image_barrier(&self.factor, Access::ComputeStorageWrite, Access::ComputeStorageRead);
     }
 }
@@ -248,8 +234,6 @@ impl Blur {
     }
 
     fn record(&self, ctx: &CommandContext, extent: [u32; 2], depth: DepthFrame) {
-        let d = &ctx.device().raw;
-        let cmd = ctx.cmd;
         let [gx, gy] = dispatch_size(extent);
         let sigma = self.settings.sigma as f32;
         let mut push = BlurPush {
@@ -269,20 +253,13 @@ impl Blur {
         for (pipe, layout, set, dst, axis) in passes {
             push.axis = axis;
             ctx.image_barrier(dst, Access::Nothing, Access::ComputeStorageWrite);
-            // SAFETY: `cmd` is recording outside a render pass.
-            unsafe {
-                d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, pipe.raw);
-                d.cmd_bind_descriptor_sets(
-                    cmd,
-                    vk::PipelineBindPoint::COMPUTE,
-                    layout.raw,
-                    0,
-                    &self.sets.sets[set..=set],
-                    &[],
-                );
-                d.cmd_push_constants(cmd, layout.raw, C, 0, bytemuck::bytes_of(&push));
-                d.cmd_dispatch(cmd, gx, gy, 1);
-            }
+            ctx.dispatch(
+                pipe,
+                layout,
+                &self.sets.sets[set..=set],
+                bytemuck::bytes_of(&push),
+                [gx, gy, 1],
+            );
             ctx.image_barrier(dst, Access::ComputeStorageWrite, Access::ComputeStorageRead);
         }
     }

@@ -79,18 +79,15 @@ impl OmegaProbe {
             count: inputs.len() as u32,
             formula: (formula == Formula::PaperListing) as u32,
         };
-        let cmd = self.ctx.cmd;
         self.ctx.begin()?;
-        // SAFETY: `cmd` is recording; buffers and sets live until the wait.
-        unsafe {
-            d.raw
-                .cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, self.pipeline.raw);
-            d.raw
-                .cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::COMPUTE, self.layout.raw, 0, &sets.sets, &[]);
-            d.raw
-                .cmd_push_constants(cmd, self.layout.raw, C, 0, bytemuck::bytes_of(&push));
-            d.raw.cmd_dispatch(cmd, (inputs.len() as u32).div_ceil(64), 1, 1);
-        }
+        // Buffers and sets live until the wait below.
+        self.ctx.dispatch(
+            &self.pipeline,
+            &self.layout,
+            &sets.sets,
+            bytemuck::bytes_of(&push),
+            [(inputs.len() as u32).div_ceil(64), 1, 1],
+        );
         self.ctx.memory_barrier(
             crate::gpu::barrier::Access::ComputeStorageWrite,
             crate::gpu::barrier::Access::HostRead,
