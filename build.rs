@@ -20,7 +20,7 @@ use std::process::Command;
 /// the features its settings need. `"A|B|C"` is a group of mutually
 /// exclusive features: none or one of them.
 const PROGRAMS: &[(&str, &str, &[&str])] = &[
-    ("gbuffer.vert", "gbuffer_vert", &[]),
+    ("gbuffer.vert", "gbuffer_vert", &["VERTEX_NORMALS"]),
     (
         "gbuffer.frag",
         "gbuffer_frag",

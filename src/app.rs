@@ -92,6 +92,9 @@ pub struct RenderReport {
     pub enhance: Option<Vec<f32>>,
     /// The point GPU positions were relative to (for reconstructions).
     pub origin: glam::DVec3,
+    /// Whether vertex normals were uploaded (only for normal edges or
+    /// normal-based shading).
+    pub vertex_normals: bool,
     /// Median over the measured frames of the summed pass GPU times.
     pub gpu_frame_ms: f64,
     /// Per pass, the median GPU time over the frames rendered.
@@ -199,6 +202,7 @@ pub fn render_scene(scene: Scene, mut style: Style, job: &RenderJob) -> Result<R
         .collect();
     let images = renderer.image_names();
     let origin = renderer.origin();
+    let vertex_normals = renderer.vertex_normals();
     let (dev_name, driver) = (device.name.clone(), device.driver.clone());
     drop(renderer);
     drop(device);
@@ -210,6 +214,7 @@ pub fn render_scene(scene: Scene, mut style: Style, job: &RenderJob) -> Result<R
         gbuffer: last.gbuffer,
         enhance: last.enhance,
         origin,
+        vertex_normals,
         passes,
         gpu_frame_ms: median(&gpu_frame),
         record_ms: median(&record),
@@ -299,6 +304,7 @@ impl RenderReport {
             "record_ms": self.record_ms,
             "frame_ms": self.frame_ms,
             "images": self.images,
+            "vertex_normals": self.vertex_normals,
             "device": self.device,
             "driver": self.driver,
             "notes": self.scene.notes,

@@ -95,6 +95,11 @@ fn enhancement_pass_is_skipped_when_off_and_changes_pixels_when_on() {
         r_off.images
     );
     assert!(r_on.images.iter().any(|n| n.starts_with("enhance")));
+    assert!(
+        !r_off.vertex_normals,
+        "no edges and no lighting: normals are not uploaded"
+    );
+    assert!(r_on.vertex_normals);
     let changed = r_off
         .image
         .pixels()

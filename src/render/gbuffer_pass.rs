@@ -43,6 +43,15 @@ pub struct GBufferFeatures<'a> {
     pub depth: DepthConvention,
     /// The shading models in use, sorted and deduplicated.
     pub models: Vec<ShadingModel>,
+    /// Whether vertex normals are bound (normal edges or lighting).
+    pub vertex_normals: bool,
+}
+
+/// The shader modules of one G-buffer pipeline.
+struct Stages {
+    vert: &'static [u8],
+    frag: &'static [u8],
+    vertex_normals: bool,
 }
 
 /// The objects of a frame in drawing order: grouped by shading model, so
@@ -148,9 +157,18 @@ impl GBufferPass {
             defines.extend(model.define());
             let frag = shaders::variant("gbuffer_frag", &defines);
             let name = format!("gbuffer {} pipeline", model.name());
+            let vert = shaders::variant(
+                "gbuffer_vert",
+                &shaders::features(&[("VERTEX_NORMALS", features.vertex_normals)]),
+            );
+            let stages = Stages {
+                vert,
+                frag,
+                vertex_normals: features.vertex_normals,
+            };
             pipelines.push((
                 model,
-                create_pipeline(device, &render_pass, &layout, frag, targets, depth, &name)?,
+                create_pipeline(device, &render_pass, &layout, &stages, targets, depth, &name)?,
             ));
         }
         let color_count = targets.colors().len();
@@ -216,8 +234,12 @@ impl GBufferPass {
                 &self.sets.sets,
                 &[],
             );
-            d.raw
-                .cmd_bind_vertex_buffers(cmd, 0, &[geometry.positions.raw, geometry.normals.raw], &[0, 0]);
+            match &geometry.normals {
+                Some(n) => d
+                    .raw
+                    .cmd_bind_vertex_buffers(cmd, 0, &[geometry.positions.raw, n.raw], &[0, 0]),
+                None => d.raw.cmd_bind_vertex_buffers(cmd, 0, &[geometry.positions.raw], &[0]),
+            }
             d.raw
                 .cmd_bind_index_buffer(cmd, geometry.indices.raw, 0, vk::IndexType::UINT32);
         }
@@ -349,15 +371,16 @@ fn create_pipeline(
     device: &Arc<Device>,
     render_pass: &RenderPass,
     layout: &PipelineLayout,
-    frag_spirv: &[u8],
+    stages: &Stages,
     targets: &GBufferTargets,
     depth_convention: DepthConvention,
     name: &str,
 ) -> Result<Pipeline, GpuError> {
     let extent = targets.extent;
     let color_count = targets.colors().len();
-    let vert = pipeline::shader_module(device, shaders::variant("gbuffer_vert", &[]), "gbuffer vertex shader")?;
-    let frag = pipeline::shader_module(device, frag_spirv, "gbuffer fragment shader")?;
+    let vert = pipeline::shader_module(device, stages.vert, "gbuffer vertex shader")?;
+    let frag = pipeline::shader_module(device, stages.frag, "gbuffer fragment shader")?;
+    let used = if stages.vertex_normals { 2 } else { 1 };
     let stages = [
         vk::PipelineShaderStageCreateInfo::default()
             .stage(vk::ShaderStageFlags::VERTEX)
@@ -395,8 +418,8 @@ fn create_pipeline(
         },
     ];
     let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
-        .vertex_binding_descriptions(&vbind)
-        .vertex_attribute_descriptions(&vattr);
+        .vertex_binding_descriptions(&vbind[..used])
+        .vertex_attribute_descriptions(&vattr[..used]);
     let assembly = vk::PipelineInputAssemblyStateCreateInfo::default().topology(vk::PrimitiveTopology::TRIANGLE_LIST);
     let viewports = [vk::Viewport {
         x: 0.0,

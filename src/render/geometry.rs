@@ -12,14 +12,24 @@ use crate::scene::Scene;
 
 pub struct Geometry {
     pub positions: Buffer,
-    pub normals: Buffer,
+    /// Only when normal edges or a normal-based shading model need them.
+    pub normals: Option<Buffer>,
+    /// Bytes copied to the GPU: the scene is uploaded once, and edits that
+    /// only change feature sets must leave this alone.
+    pub bytes_uploaded: u64,
     pub indices: Buffer,
 }
 
 impl Geometry {
     /// Uploads the scene with positions relative to `origin` (the scene
     /// centre unless a comparison asks for plain world coordinates).
-    pub fn upload(device: &Arc<Device>, ctx: &CommandContext, scene: &Scene, origin: DVec3) -> Result<Self, GpuError> {
+    pub fn upload(
+        device: &Arc<Device>,
+        ctx: &CommandContext,
+        scene: &Scene,
+        origin: DVec3,
+        with_normals: bool,
+    ) -> Result<Self, GpuError> {
         let v = vk::BufferUsageFlags::VERTEX_BUFFER;
         let moved: Vec<[f32; 3]>;
         let positions: &[[f32; 3]] = if origin == scene.centre {
@@ -30,15 +40,18 @@ impl Geometry {
                 .collect();
             &moved
         };
-        let parts: [(&[u8], vk::BufferUsageFlags, &str); 3] = [
+        let mut parts: Vec<(&[u8], vk::BufferUsageFlags, &str)> = vec![
             (bytemuck::cast_slice(positions), v, "vertex positions"),
-            (bytemuck::cast_slice(&scene.normals), v, "vertex normals"),
             (
                 bytemuck::cast_slice(&scene.indices),
                 vk::BufferUsageFlags::INDEX_BUFFER,
                 "indices",
             ),
         ];
+        if with_normals {
+            parts.push((bytemuck::cast_slice(&scene.normals), v, "vertex normals"));
+        }
+        let bytes_uploaded = parts.iter().map(|p| p.0.len() as u64).sum();
         let mut staging = Vec::new();
         let mut gpu = Vec::new();
         ctx.begin()?;
@@ -79,11 +92,12 @@ impl Geometry {
         ctx.submit_and_wait()?;
         drop(staging);
         let mut it = gpu.into_iter();
-        let (positions, normals, indices) = (it.next().unwrap(), it.next().unwrap(), it.next().unwrap());
+        let (positions, indices) = (it.next().expect("uploaded"), it.next().expect("uploaded"));
         Ok(Self {
             positions,
-            normals,
             indices,
+            normals: it.next(),
+            bytes_uploaded,
         })
     }
 }

@@ -143,7 +143,13 @@ impl Renderer {
             Origin::SceneCentre => scene.centre,
             Origin::World => DVec3::ZERO,
         };
-        let geometry = Geometry::upload(device, &ctx, scene, origin)?;
+        let models: Vec<ShadingModel> = resolved.features.iter().map(|f| f.shading).collect();
+        let mut models_in_use = models.clone();
+        models_in_use.sort();
+        models_in_use.dedup();
+        let order = draw_order(&models);
+        let vertex_normals = style.edges.enabled || models_in_use.iter().any(|m| *m != ShadingModel::Gradient);
+        let geometry = Geometry::upload(device, &ctx, scene, origin, vertex_normals)?;
         let camera = Buffer::new(
             device,
             BufferDesc::new_upload(
@@ -172,11 +178,6 @@ impl Renderer {
             .features
             .iter()
             .any(|f| f.gradient.formula == Formula::PaperListing);
-        let models: Vec<ShadingModel> = resolved.features.iter().map(|f| f.shading).collect();
-        let mut models_in_use = models.clone();
-        models_in_use.sort();
-        models_in_use.dedup();
-        let order = draw_order(&models);
         let targets = GBufferTargets::new(
             device,
             settings.extent,
@@ -195,6 +196,7 @@ impl Renderer {
                 paper_listing,
                 depth: settings.depth,
                 models: models_in_use.clone(),
+                vertex_normals,
             },
         )?;
         let enhance = EnhancePass::new(device, &targets, style.edges, style.unsharp)?;
@@ -260,6 +262,16 @@ impl Renderer {
             v.push(&t.image);
         }
         v.iter().map(|i| i.name.clone()).collect()
+    }
+
+    /// Bytes of scene geometry uploaded (once, at creation).
+    pub fn geometry_bytes_uploaded(&self) -> u64 {
+        self.geometry.bytes_uploaded
+    }
+
+    /// Whether vertex normals were uploaded and bound.
+    pub fn vertex_normals(&self) -> bool {
+        self.geometry.normals.is_some()
     }
 
     pub fn enhance_enabled(&self) -> bool {
