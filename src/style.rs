@@ -71,8 +71,13 @@ pub struct ObjectStyle {
     pub visible: Option<bool>,
 }
 
+/// The keys of a per-object patch (a style file's `objects[k]` without its
+/// selector, and an interaction script's `set` step).
+pub const PATCH_KEYS: &[&str] = &["gradient", "transfer", "projector", "visible"];
+
 impl ObjectStyle {
-    fn overlay(&mut self, o: &ObjectStyle) {
+    /// Takes every field that `o` sets.
+    pub fn overlay(&mut self, o: &ObjectStyle) {
         macro_rules! take {
             ($($f:ident),*) => { $( if o.$f.is_some() { self.$f = o.$f.clone(); } )* };
         }
@@ -229,8 +234,9 @@ impl Style {
             style.defaults.overlay(&patch);
         }
         if let Some(objs) = root.get("objects") {
+            let keys: Vec<&str> = ["name", "index"].iter().chain(PATCH_KEYS).copied().collect();
             for o in objs.array(&r)? {
-                o.keys(&r, &["name", "index", "gradient", "transfer", "projector", "visible"])?;
+                o.keys(&r, &keys)?;
                 let (sel, sel_path) = match (o.get("name"), o.get("index")) {
                     (Some(n), None) => (Selector::Name(n.string(&r)?.to_owned()), n.path),
                     (None, Some(i)) => (Selector::Index(i.count(&r)? as usize), i.path),
@@ -295,6 +301,25 @@ impl Style {
     /// Resolves every object's feature set. Overrides apply in file order;
     /// a name matches every instance with that node name.
     pub fn resolve(&self, scene: &Scene) -> Result<Resolved, StyleError> {
+        let per_object = self.per_object(scene)?;
+        let mut transfers: Vec<TransferFn> = Vec::new();
+        let mut features = Vec::with_capacity(per_object.len());
+        for (obj, st) in scene.objects.iter().zip(&per_object) {
+            let t = st.transfer.clone().unwrap_or(TransferFn::None);
+            let transfer = match transfers.iter().position(|x| *x == t) {
+                Some(k) => k,
+                None => {
+                    transfers.push(t);
+                    transfers.len() - 1
+                }
+            };
+            features.push(self.feature_set(scene, obj, st, transfer)?);
+        }
+        Ok(Resolved { features, transfers })
+    }
+
+    /// Every object's settings after the defaults and the overrides.
+    pub fn per_object(&self, scene: &Scene) -> Result<Vec<ObjectStyle>, StyleError> {
         let mut per_object = vec![self.defaults.clone(); scene.objects.len()];
         for (sel, patch, path) in &self.overrides {
             let err = |message: String| StyleError {
@@ -326,39 +351,34 @@ impl Style {
                 }
             }
         }
-        let mut transfers: Vec<TransferFn> = Vec::new();
-        let mut features = Vec::with_capacity(per_object.len());
-        for (obj, st) in scene.objects.iter().zip(&per_object) {
-            let t = st.transfer.clone().unwrap_or(TransferFn::None);
-            let transfer = match transfers.iter().position(|x| *x == t) {
-                Some(k) => k,
-                None => {
-                    transfers.push(t);
-                    transfers.len() - 1
-                }
-            };
-            let where_ = || format!("object {} ({:?})", obj.id - 1, obj.name);
-            let mut gradient = GradientParams::new(st.q.unwrap_or(0.0), st.f.unwrap_or(0.0), st.p.unwrap_or(1.0))
-                .map_err(|e| StyleError {
-                    file: self.file.clone(),
-                    path: where_(),
-                    message: e.to_string(),
-                })?;
-            gradient.formula = st.formula.unwrap_or_default();
-            let projector = default_projector(scene, obj, st).map_err(|e| StyleError {
-                file: self.file.clone(),
-                path: where_(),
-                message: e.to_string(),
-            })?;
-            features.push(FeatureSet {
-                projector,
-                gradient,
-                levels: st.levels.unwrap_or([0.0, 1.0]),
-                transfer,
-                visible: st.visible.unwrap_or(true),
-            });
-        }
-        Ok(Resolved { features, transfers })
+        Ok(per_object)
+    }
+
+    /// One object's feature set from its settings; `transfer` is the index
+    /// of `st.transfer` in the caller's list of transfer functions.
+    pub fn feature_set(
+        &self,
+        scene: &Scene,
+        obj: &Object,
+        st: &ObjectStyle,
+        transfer: usize,
+    ) -> Result<FeatureSet, StyleError> {
+        let err = |message: String| StyleError {
+            file: self.file.clone(),
+            path: format!("object {} ({:?})", obj.id - 1, obj.name),
+            message,
+        };
+        let mut gradient = GradientParams::new(st.q.unwrap_or(0.0), st.f.unwrap_or(0.0), st.p.unwrap_or(1.0))
+            .map_err(|e| err(e.to_string()))?;
+        gradient.formula = st.formula.unwrap_or_default();
+        let projector = default_projector(scene, obj, st).map_err(|e| err(e.to_string()))?;
+        Ok(FeatureSet {
+            projector,
+            gradient,
+            levels: st.levels.unwrap_or([0.0, 1.0]),
+            transfer,
+            visible: st.visible.unwrap_or(true),
+        })
     }
 }
 
@@ -390,6 +410,143 @@ pub fn default_projector(
     }
     let extent = extent_along(scene.object_points(obj), anchor, d);
     Projector::new(anchor, d, st.scale.unwrap_or(1.0), extent)
+}
+
+/// Parses a per-object patch (the keys of [`PATCH_KEYS`]) found at `path`
+/// in `file`; errors name the full key path, e.g. `events[3].gradient.q`.
+pub fn patch_from_value(v: &Value, file: &str, path: &str, base: &Path) -> Result<ObjectStyle, StyleError> {
+    let r = Reader { file, base };
+    let n = Node {
+        v,
+        path: path.to_owned(),
+    };
+    n.keys(&r, PATCH_KEYS)?;
+    r.object_style(&n)
+}
+
+impl ObjectStyle {
+    /// The patch as style-file JSON: only the fields it sets, written so
+    /// that [`patch_from_value`] reads back the same values (f64 numbers
+    /// round-trip exactly through serde_json's shortest representation).
+    pub fn to_value(&self) -> Value {
+        let mut out = serde_json::Map::new();
+        let mut gradient = serde_json::Map::new();
+        if let Some(q) = self.q {
+            gradient.insert("q".into(), json_number(q));
+        }
+        if let Some(f) = self.f {
+            gradient.insert("f".into(), json_number(f));
+        }
+        if let Some(p) = self.p {
+            gradient.insert("p".into(), json_number(p));
+        }
+        if let Some(l) = self.levels {
+            gradient.insert("levels".into(), Value::from(l.to_vec()));
+        }
+        if let Some(fm) = self.formula {
+            let name = match fm {
+                Formula::Canonical => "canonical",
+                Formula::PaperListing => "paper-listing",
+            };
+            gradient.insert("formula".into(), name.into());
+        }
+        if !gradient.is_empty() {
+            out.insert("gradient".into(), gradient.into());
+        }
+        if let Some(t) = &self.transfer {
+            out.insert("transfer".into(), transfer_to_value(t));
+        }
+        let mut projector = serde_json::Map::new();
+        if let Some(d) = self.direction {
+            let v = match d {
+                DirectionSource::Oobb => "oobb".into(),
+                DirectionSource::Aabb => "aabb".into(),
+                DirectionSource::Fixed(v) => Value::from(v.to_array().to_vec()),
+            };
+            projector.insert("direction".into(), v);
+        }
+        if let Some(b) = self.symmetric {
+            projector.insert("symmetric".into(), b.into());
+        }
+        if let Some(sc) = self.scale {
+            projector.insert("scale".into(), json_number(sc));
+        }
+        if let Some(a) = self.anchor {
+            projector.insert("anchor".into(), Value::from(a.to_array().to_vec()));
+        }
+        if !projector.is_empty() {
+            out.insert("projector".into(), projector.into());
+        }
+        if let Some(v) = self.visible {
+            out.insert("visible".into(), v.into());
+        }
+        out.into()
+    }
+}
+
+/// Whole numbers are written without a fraction, so `q` reads as a count.
+fn json_number(x: f64) -> Value {
+    if x.fract() == 0.0 && x.abs() < 9.0e15 {
+        Value::from(x as i64)
+    } else {
+        Value::from(x)
+    }
+}
+
+fn transfer_to_value(t: &TransferFn) -> Value {
+    match t {
+        TransferFn::None => "none".into(),
+        TransferFn::Gray(g) => serde_json::json!({ "gray": g }),
+        TransferFn::Curve { points, interpolation } => serde_json::json!({
+            "curve": points.iter().map(|p| p.to_vec()).collect::<Vec<_>>(),
+            "interpolation": match interpolation {
+                Interpolation::Linear => "linear",
+                Interpolation::Smooth => "smooth",
+            },
+        }),
+        TransferFn::Image { path, .. } => serde_json::json!({ "image": path.display().to_string() }),
+    }
+}
+
+impl Style {
+    /// The style as a style file that [`Style::from_value`] reads back to
+    /// the same settings.
+    pub fn to_value(&self) -> Value {
+        let objects: Vec<Value> = self
+            .overrides
+            .iter()
+            .map(|(sel, patch, _)| {
+                let mut v = patch.to_value();
+                let m = v.as_object_mut().expect("a patch is an object");
+                match sel {
+                    Selector::Name(n) => m.insert("name".into(), n.clone().into()),
+                    Selector::Index(i) => m.insert("index".into(), (*i as u64).into()),
+                };
+                v
+            })
+            .collect();
+        let e = &self.edges;
+        let u = &self.unsharp;
+        serde_json::json!({
+            "defaults": self.defaults.to_value(),
+            "objects": objects,
+            "enhance": {
+                "edges": {
+                    "enabled": e.enabled,
+                    "object_id": e.object_id,
+                    "normal_threshold": e.normal_threshold,
+                    "depth_threshold": e.depth_threshold,
+                    "strength": e.strength,
+                },
+                "unsharp": {"enabled": u.enabled, "sigma": u.sigma, "lambda": u.lambda},
+            },
+            "display": {
+                "background": self.display.background.to_vec(),
+                "highlight": self.display.highlight.to_vec(),
+            },
+            "transfer_texels": self.transfer_texels,
+        })
+    }
 }
 
 struct Reader<'a> {
@@ -528,6 +685,9 @@ impl Reader<'_> {
                 let img = t.get("image").expect("counted above");
                 let rel = PathBuf::from(img.string(self)?);
                 let path = if rel.is_absolute() { rel } else { self.base.join(rel) };
+                // Absolute, so that a style saved elsewhere (an edited style,
+                // src/interact) names the same file and reloads identically.
+                let path = std::path::absolute(&path).unwrap_or(path);
                 TransferFn::from_image(&path).map_err(|m| self.err(&img.path, &m))
             }
             _ => Err(self.err(
@@ -711,6 +871,33 @@ mod tests {
         .unwrap_err();
         assert_eq!(e.path, "defaults.transfer.image");
         std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn to_value_reads_back_to_the_same_style() {
+        let s = parse(json!({
+            "defaults": {"gradient": {"q": 4, "f": 0.5, "p": 1.3, "levels": [0.1, 0.9], "formula": "paper-listing"},
+                         "transfer": {"curve": [[0, 0.2], [0.5, 0.7], [1, 1]], "interpolation": "linear"}},
+            "objects": [
+                {"index": 1, "gradient": {"q": 8}, "transfer": {"gray": 0.25}, "visible": false},
+                {"name": "x", "projector": {"direction": [0.1, 0.2, 0.3], "symmetric": true, "scale": 0.1 + 0.2,
+                                             "anchor": [1e-17, 3.0e8, -2.5]}, "transfer": "none"},
+                {"index": 2, "projector": {"direction": "aabb"}}
+            ],
+            "enhance": {"edges": {"enabled": false, "strength": 0.3}, "unsharp": {"sigma": 2.5}},
+            "display": {"background": [0.9, 0.9, 1.0]},
+            "transfer_texels": 64
+        }))
+        .unwrap();
+        let v = s.to_value();
+        let back = Style::from_value(&v, "s.json", Path::new(".")).unwrap();
+        assert_eq!(back, s, "{v:#}");
+        let p = patch_from_value(&json!({"gradient": {"q": 5}}), "x.json", "events[2]", Path::new(".")).unwrap();
+        assert_eq!(p.q, Some(5.0));
+        let e = patch_from_value(&json!({"gradient": {"f": 3}}), "x.json", "events[2]", Path::new(".")).unwrap_err();
+        assert_eq!(e.path, "events[2].gradient.f");
+        let e = patch_from_value(&json!({"colour": 1}), "x.json", "events[2]", Path::new(".")).unwrap_err();
+        assert_eq!(e.path, "events[2].colour");
     }
 
     #[test]
