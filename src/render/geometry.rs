@@ -14,6 +14,9 @@ pub struct Geometry {
     pub positions: Buffer,
     pub normals: Buffer,
     pub indices: Buffer,
+    /// Bytes copied to the GPU: lets tests check that an edit re-uploads no
+    /// geometry.
+    pub bytes_uploaded: u64,
 }
 
 impl Geometry {
@@ -39,6 +42,7 @@ impl Geometry {
                 "indices",
             ),
         ];
+        let bytes_uploaded = parts.iter().map(|p| p.0.len() as u64).sum();
         let mut staging = Vec::new();
         let mut gpu = Vec::new();
         ctx.begin()?;
@@ -84,6 +88,7 @@ impl Geometry {
             positions,
             normals,
             indices,
+            bytes_uploaded,
         })
     }
 }

@@ -12,10 +12,10 @@ use crate::gpu::commands::CommandContext;
 use crate::gpu::timestamps::PassTimer;
 use crate::gpu::{Buffer, BufferDesc, Device, GpuError, Image};
 use crate::scene::Scene;
-use crate::style::{Resolved, Style};
+use crate::style::{DisplaySettings, FeatureSet, Resolved, Style};
 use crate::transfer::TransferFn;
 
-use super::display_pass::DisplayPass;
+use super::display_pass::{DisplayPass, Selection};
 use super::enhance_pass::{DepthFrame, EnhancePass};
 use super::gbuffer_pass::GBufferPass;
 use super::geometry::Geometry;
@@ -24,7 +24,7 @@ use super::half::f16_to_f32;
 use super::settings::{IntensityFormat, Origin, RenderSettings};
 use super::targets::GBufferTargets;
 use super::transfer_array::TransferArray;
-use super::transfer_plan::TransferPlan;
+use super::transfer_plan::{ShadeMode, TransferPlan};
 use crate::math::gradient::Formula;
 use glam::DVec3;
 
@@ -93,6 +93,11 @@ pub struct Renderer {
     pushes: Vec<ObjectPush>,
     visible: Vec<bool>,
     settings: RenderSettings,
+    /// Where the object-id target stands after the last frame (`None`
+    /// before the first): picking copies from it.
+    ids_after_frame: Option<Access>,
+    /// Whether the G-buffer shader has the paper's listing compiled in.
+    paper_listing: bool,
     device: Arc<Device>,
 }
 
@@ -104,17 +109,20 @@ pub fn object_pushes(scene: &Scene, resolved: &Resolved, plan: &TransferPlan, or
         .iter()
         .zip(&resolved.features)
         .zip(&plan.per_feature)
-        .map(|((obj, f), m)| {
-            let g = &f.gradient;
-            let listing = (g.formula == Formula::PaperListing) as u32 as f32;
-            ObjectPush {
-                projector: f.projector.matrix(origin).as_mat4().to_cols_array_2d(),
-                gradient: [g.q as f32, g.f as f32, g.p as f32, m.gray],
-                levels: [f.levels[0] as f32, f.levels[1] as f32, listing, 0.0],
-                info: [obj.id, m.mode, m.index, m.count],
-            }
-        })
+        .map(|((obj, f), m)| object_push(obj.id, f, m, origin))
         .collect()
+}
+
+/// One object's push constants.
+fn object_push(id: u32, f: &FeatureSet, m: &ShadeMode, origin: DVec3) -> ObjectPush {
+    let g = &f.gradient;
+    let listing = (g.formula == Formula::PaperListing) as u32 as f32;
+    ObjectPush {
+        projector: f.projector.matrix(origin).as_mat4().to_cols_array_2d(),
+        gradient: [g.q as f32, g.f as f32, g.p as f32, m.gray],
+        levels: [f.levels[0] as f32, f.levels[1] as f32, listing, 0.0],
+        info: [id, m.mode, m.index, m.count],
+    }
 }
 
 impl Renderer {
@@ -212,6 +220,8 @@ impl Renderer {
             pushes,
             visible: resolved.features.iter().map(|f| f.visible).collect(),
             settings,
+            ids_after_frame: None,
+            paper_listing,
             device: device.clone(),
         })
     }
@@ -384,6 +394,11 @@ impl Renderer {
         let t1 = Instant::now();
         ctx.submit_and_wait()?;
         let submit_wait_ms = t1.elapsed().as_secs_f64() * 1e3;
+        self.ids_after_frame = Some(if req.gbuffer {
+            Access::TransferRead
+        } else {
+            Access::ComputeSampled
+        });
         let passes = self
             .timer
             .read()?
@@ -450,5 +465,174 @@ impl Drop for Renderer {
         // Every frame waits for its fence, but an error mid-frame may not
         // have: make sure nothing is in flight before the fields go.
         let _ = self.device.wait_idle();
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Interaction support (src/interact): live feature-set edits, a run-time
+// selection, object-id picking and upload counters. Nothing above depends on
+// this block.
+// ---------------------------------------------------------------------------
+
+/// Bytes a renderer has copied to the GPU for scene data since it was built.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct UploadStats {
+    /// Vertex and index buffers: uploaded once, when the renderer is built.
+    pub geometry_bytes: u64,
+    /// Transfer-function layers: all at creation, one per curve edit after.
+    pub transfer_bytes: u64,
+}
+
+impl Renderer {
+    /// Recomputes the push constants and visibility of `objects` (indices
+    /// into the scene) from `resolved`. CPU only: M_id and the gradient live
+    /// in push constants. A texture transfer function must sit at an index
+    /// that already has a layer (see [`Renderer::update_transfer`]); `none`
+    /// and `gray` need none, at any index.
+    pub fn update_features(&mut self, scene: &Scene, resolved: &Resolved, objects: &[usize]) -> Result<(), GpuError> {
+        use super::gpu_types::{TRANSFER_GRAY, TRANSFER_NONE, TRANSFER_TEXTURE};
+        use super::settings::{CurveEval, OmegaEval};
+        if self.settings.omega != OmegaEval::Shader || self.settings.curves != CurveEval::Baked {
+            return Err(GpuError::Unsupported(
+                "live feature edits need ω evaluated in the shader and baked curves".into(),
+            ));
+        }
+        for &k in objects {
+            let (Some(obj), Some(f)) = (scene.objects.get(k), resolved.features.get(k)) else {
+                return Err(GpuError::Unsupported(format!(
+                    "object index {k} is out of range: the scene has {} objects",
+                    scene.objects.len()
+                )));
+            };
+            if f.gradient.formula == Formula::PaperListing && !self.paper_listing {
+                return Err(GpuError::Unsupported(
+                    "the paper's listing was not compiled into this renderer's G-buffer shader".into(),
+                ));
+            }
+            let t = resolved.transfers.get(f.transfer).ok_or_else(|| {
+                GpuError::Unsupported(format!("object {k}: transfer function {} does not exist", f.transfer))
+            })?;
+            let mode = match t {
+                TransferFn::None => ShadeMode {
+                    mode: TRANSFER_NONE,
+                    index: 0,
+                    count: 0,
+                    gray: 0.0,
+                },
+                TransferFn::Gray(g) => ShadeMode {
+                    mode: TRANSFER_GRAY,
+                    index: 0,
+                    count: 0,
+                    gray: *g as f32,
+                },
+                _ => ShadeMode {
+                    mode: TRANSFER_TEXTURE,
+                    index: self
+                        .plan
+                        .transfer_layers
+                        .get(f.transfer)
+                        .copied()
+                        .flatten()
+                        .ok_or_else(|| {
+                            GpuError::Unsupported(format!(
+                                "object {k}: transfer function {} has no texture layer",
+                                f.transfer
+                            ))
+                        })?,
+                    count: self.plan.texels,
+                    gray: 0.0,
+                },
+            };
+            self.pushes[k] = object_push(obj.id, f, &mode, self.origin);
+            self.visible[k] = f.visible;
+        }
+        Ok(())
+    }
+
+    /// Changes the highlighted objects. A new reference alone is a push
+    /// constant; a new set of ids rebuilds the display pass, whose
+    /// highlight variant and selection buffer are fixed at creation.
+    pub fn set_selection(&mut self, display: &DisplaySettings, selection: &Selection) -> Result<(), GpuError> {
+        if selection.ids == self.settings.selection.ids {
+            self.display.set_reference(selection.reference);
+        } else {
+            self.display = DisplayPass::new(
+                &self.device,
+                &self.targets,
+                self.enhance.as_ref().map(|e| &e.factor),
+                display,
+                selection,
+                self.pushes.len() as u32,
+            )?;
+        }
+        self.settings.selection = selection.clone();
+        Ok(())
+    }
+
+    /// Copies a `size` region at `at` (pixels, from the top-left) of the
+    /// last frame's object-id target to the host: ids row by row, 0 where
+    /// no object was drawn.
+    pub fn read_object_ids(&mut self, at: [u32; 2], size: [u32; 2]) -> Result<Vec<u32>, GpuError> {
+        let [w, h] = self.settings.extent;
+        if size[0] == 0 || size[1] == 0 || at[0].saturating_add(size[0]) > w || at[1].saturating_add(size[1]) > h {
+            return Err(GpuError::Unsupported(format!(
+                "id region {}×{} at ({}, {}) is outside the {w}×{h} image",
+                size[0], size[1], at[0], at[1]
+            )));
+        }
+        if self.targets.multisampled() {
+            return Err(GpuError::Unsupported(
+                "multisampled object ids cannot be read back".into(),
+            ));
+        }
+        let before = self
+            .ids_after_frame
+            .ok_or_else(|| GpuError::Unsupported("no frame has been rendered to pick from".into()))?;
+        let bytes = size[0] as u64 * size[1] as u64 * 4;
+        let buf = Buffer::new(&self.device, BufferDesc::new_readback(bytes), "object id pick readback")?;
+        let ctx = &self.ctx;
+        ctx.begin()?;
+        if before != Access::TransferRead {
+            ctx.image_barrier(&self.targets.id, before, Access::TransferRead);
+        }
+        let region = [vk::BufferImageCopy::default()
+            .image_subresource(
+                vk::ImageSubresourceLayers::default()
+                    .aspect_mask(vk::ImageAspectFlags::COLOR)
+                    .layer_count(1),
+            )
+            .image_offset(vk::Offset3D {
+                x: at[0] as i32,
+                y: at[1] as i32,
+                z: 0,
+            })
+            .image_extent(vk::Extent3D {
+                width: size[0],
+                height: size[1],
+                depth: 1,
+            })];
+        // SAFETY: the id image is in TRANSFER_SRC layout (barrier above or
+        // left so by the frame's read-back); the region lies inside it and
+        // the buffer holds exactly the region.
+        unsafe {
+            self.device.raw.cmd_copy_image_to_buffer(
+                ctx.cmd,
+                self.targets.id.raw,
+                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                buf.raw,
+                &region,
+            )
+        };
+        ctx.memory_barrier(Access::TransferWrite, Access::HostRead);
+        ctx.submit_and_wait()?;
+        self.ids_after_frame = Some(Access::TransferRead);
+        Ok(bytemuck::cast_slice(buf.mapped()).to_vec())
+    }
+
+    pub fn upload_stats(&self) -> UploadStats {
+        UploadStats {
+            geometry_bytes: self.geometry.bytes_uploaded,
+            transfer_bytes: self.transfer.as_ref().map_or(0, |t| t.bytes_uploaded),
+        }
     }
 }
