@@ -8,6 +8,7 @@ pub mod app;
 pub mod bench;
 pub mod camera;
 pub mod gpu;
+pub mod interact;
 pub mod math;
 pub mod output;
 pub mod plot;

@@ -1,0 +1,1025 @@
+//! A session: one scene, its style and feature sets, a camera, a selection
+//! and a live renderer, driven by [`Session::handle`]. A window and the
+//! replay scripts feed it the same events.
+//!
+//! Gestures (left button unless stated):
+//! - double click on an object: toggle it in the selection (the object
+//!   added becomes the reference); on empty canvas: clear the selection;
+//! - press on a selected object: it becomes the reference. Released
+//!   without moving (a click) on the object that already was the reference,
+//!   in anchor mode: the anchor is centred under the cursor. Dragged: the
+//!   current mode's manipulation, for every selected object, one undo step;
+//! - drag from anywhere else: a selection stroke with the current tool
+//!   (box, circle, lasso); no modifier replaces the selection, Shift adds,
+//!   Ctrl removes;
+//! - right drag: orbit; middle drag: pan; wheel: zoom;
+//! - keys: `a`, `s`, `d`, `p` pick the anchor, scale, direction and
+//!   projector modes; `b`, `c`, `l` the box, circle and lasso tools; `f`
+//!   fits the view; Ctrl+Z undoes, Ctrl+Y and Ctrl+Shift+Z redo; Escape
+//!   cancels a drag.
+//!
+//! Edits touch only the edited objects' feature sets: their push
+//! constants are recomputed on the CPU, and a new curve or image goes into
+//! one free layer of the transfer array, the only upload an edit makes. The
+//! renderer is built with [`SPARE_TRANSFER_LAYERS`] unused layers for that;
+//! only when all are in use is it rebuilt (counted in [`SessionStats`]).
+
+use std::path::Path;
+use std::sync::Arc;
+
+use anyhow::{anyhow, bail, Context, Result};
+use glam::{DVec2, DVec3};
+
+use super::camera_control::{self, pixel_ray, project};
+use super::edits::{compact, Edit, History, Placement, TransferSlots};
+use super::events::{Button, Event, Key, Modifiers, Step};
+use super::manipulation::{self as manip, Mode, Plane};
+use super::picking;
+use super::selection::{Combine, SelectionSet, Stroke, StrokeTool};
+use crate::app::{default_camera, median, RenderJob, RenderReport};
+use crate::camera::Camera;
+use crate::gpu::{Device, Instance, ValidationLog};
+use crate::render::renderer::UploadStats;
+use crate::render::settings::{CurveEval, OmegaEval};
+use crate::render::{FrameOutput, FrameRequest, PassTiming, RenderSettings, Renderer};
+use crate::scene::Scene;
+use crate::style::{DirectionSource, FeatureSet, ObjectStyle, Resolved, Selector, Style};
+use crate::transfer::{Interpolation, TransferFn};
+
+/// Unused transfer-array layers a session's renderer is built with.
+pub const SPARE_TRANSFER_LAYERS: usize = 4;
+/// A press and release at most this far apart (pixels) are a click.
+pub const CLICK_SLOP_PX: f64 = 3.0;
+pub const ORBIT_DEG_PER_PX: f64 = 0.4;
+/// Zoom factor per wheel notch.
+pub const WHEEL_ZOOM: f64 = 1.2;
+
+/// What a session has cost the GPU, over every renderer it built.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct SessionStats {
+    pub renderers_built: u32,
+    pub geometry_bytes: u64,
+    pub transfer_bytes: u64,
+    pub frames: u64,
+}
+
+/// What the last finished gesture drew, for overlays on screenshots.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Trace {
+    Click(DVec2),
+    Stroke(Stroke),
+    Drag { mode: Mode, path: Vec<DVec2> },
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Press {
+    Selected { id: u32, was_reference: bool },
+    Other,
+}
+
+/// A drag that edits the selection, with what it started from.
+#[derive(Clone, Debug)]
+struct Drag {
+    mode: Mode,
+    start: DVec2,
+    /// Position of the reference object in `objects`.
+    reference: usize,
+    objects: Vec<usize>,
+    before: Vec<ObjectStyle>,
+    features: Vec<FeatureSet>,
+    plane: Plane,
+    first_hit: Option<DVec3>,
+    anchor_px: Option<DVec2>,
+    /// The reference gradient's on-screen direction.
+    along: DVec2,
+    path: Vec<DVec2>,
+    current: Vec<ObjectStyle>,
+}
+
+#[derive(Clone, Debug)]
+enum Gesture {
+    Pending {
+        start: DVec2,
+        modifiers: Modifiers,
+        on: Press,
+    },
+    Drag(Box<Drag>),
+    Stroke {
+        tool: StrokeTool,
+        path: Vec<DVec2>,
+        combine: Combine,
+    },
+    Orbit {
+        last: DVec2,
+    },
+    Pan {
+        last: DVec2,
+    },
+}
+
+pub struct Session {
+    scene: Scene,
+    /// The style as loaded (saved edits start from it).
+    original: Style,
+    /// The style rendered: the original with the job's switches applied.
+    style: Style,
+    loaded: Vec<ObjectStyle>,
+    per_object: Vec<ObjectStyle>,
+    resolved: Resolved,
+    slots: TransferSlots,
+    camera: Camera,
+    selection: SelectionSet,
+    mode: Mode,
+    tool: StrokeTool,
+    gesture: Option<(Button, Gesture)>,
+    trace: Option<Trace>,
+    history: History,
+    ids_stale: bool,
+    stats: SessionStats,
+    retired: UploadStats,
+    settings: RenderSettings,
+    validation: Option<Arc<ValidationLog>>,
+    renderer: Renderer,
+    device: Arc<Device>,
+}
+
+/// The placeholder in spare layers: the identity, never shown.
+fn spare_transfer() -> TransferFn {
+    TransferFn::Curve {
+        points: vec![[0.0, 0.0], [1.0, 1.0]],
+        interpolation: Interpolation::Linear,
+    }
+}
+
+/// Feature sets for per-object settings, transfer functions deduplicated in
+/// order of first use (as `Style::resolve`), then the spare layers.
+fn resolve_with_spares(style: &Style, scene: &Scene, per_object: &[ObjectStyle]) -> Result<(Resolved, TransferSlots)> {
+    let mut transfers: Vec<TransferFn> = Vec::new();
+    let mut features = Vec::with_capacity(per_object.len());
+    for (obj, st) in scene.objects.iter().zip(per_object) {
+        let t = st.transfer.clone().unwrap_or(TransferFn::None);
+        let k = transfers.iter().position(|x| *x == t).unwrap_or_else(|| {
+            transfers.push(t);
+            transfers.len() - 1
+        });
+        features.push(style.feature_set(scene, obj, st, k)?);
+    }
+    transfers.extend((0..SPARE_TRANSFER_LAYERS).map(|_| spare_transfer()));
+    let slots = TransferSlots::new(transfers.iter().map(TransferFn::needs_texture).collect());
+    Ok((Resolved { features, transfers }, slots))
+}
+
+impl Session {
+    /// Starts a session on its own device. From `job` it takes the render
+    /// settings (one sample per pixel, ω in the shader, baked curves: what
+    /// live edits and picking need), the camera or orbit, the enhancement
+    /// switches, validation, the device and an initial selection.
+    pub fn new(scene: Scene, style: Style, job: &RenderJob) -> Result<Self> {
+        let s = &job.settings;
+        if s.samples != 1 {
+            bail!(
+                "interaction reads the object-id target, which multisampling makes unreadable: use 1 sample per pixel"
+            );
+        }
+        if s.omega != OmegaEval::Shader || s.curves != CurveEval::Baked {
+            bail!("interaction edits need ω evaluated in the shader and baked curves");
+        }
+        let original = style.clone();
+        let mut style = style;
+        if job.no_edges {
+            style.edges.enabled = false;
+        }
+        if job.no_unsharp {
+            style.unsharp.enabled = false;
+        }
+        let loaded = style.per_object(&scene)?;
+        let (resolved, slots) = resolve_with_spares(&style, &scene, &loaded)?;
+        let mut selection = SelectionSet::default();
+        check_ids(&scene, &job.selection.ids, "--highlight")?;
+        selection.replace(&job.selection.ids, job.selection.reference);
+        let instance = Instance::new(job.validate)?;
+        let validation = job.validate.then(|| instance.log.clone());
+        let device = Device::new(instance, job.device.as_deref())?;
+        let [w, h] = s.extent;
+        let camera = job.camera.unwrap_or_else(|| {
+            let mut c = default_camera(&scene, w as f64 / h.max(1) as f64, job.orbit);
+            c.depth = s.depth;
+            c
+        });
+        let settings = RenderSettings {
+            selection: selection.to_display(),
+            label_objects: job.validate,
+            ..s.clone()
+        };
+        let renderer =
+            Renderer::new(&device, &scene, &resolved, &style, settings.clone()).context("setting up the renderer")?;
+        Ok(Self {
+            scene,
+            original,
+            style,
+            per_object: loaded.clone(),
+            loaded,
+            resolved,
+            slots,
+            camera,
+            selection,
+            mode: Mode::default(),
+            tool: StrokeTool::default(),
+            gesture: None,
+            trace: None,
+            history: History::default(),
+            ids_stale: true,
+            stats: SessionStats {
+                renderers_built: 1,
+                ..SessionStats::default()
+            },
+            retired: UploadStats::default(),
+            settings,
+            validation,
+            renderer,
+            device,
+        })
+    }
+
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    /// The live feature sets. Their transfer list also holds the spare
+    /// layers; [`Session::feature_sets`] gives the plain form.
+    pub fn resolved(&self) -> &Resolved {
+        &self.resolved
+    }
+
+    /// The feature sets as `Style::resolve` would give them for the edited
+    /// style: only the transfer functions in use.
+    pub fn feature_sets(&self) -> Resolved {
+        compact(&self.resolved)
+    }
+
+    pub fn object_styles(&self) -> &[ObjectStyle] {
+        &self.per_object
+    }
+
+    pub fn camera(&self) -> &Camera {
+        &self.camera
+    }
+
+    pub fn set_camera(&mut self, camera: Camera) {
+        self.camera = Camera {
+            depth: self.settings.depth,
+            ..camera
+        };
+        self.ids_stale = true;
+    }
+
+    pub fn extent(&self) -> [u32; 2] {
+        self.settings.extent
+    }
+
+    pub fn selection(&self) -> &SelectionSet {
+        &self.selection
+    }
+
+    pub fn mode(&self) -> Mode {
+        self.mode
+    }
+
+    pub fn tool(&self) -> StrokeTool {
+        self.tool
+    }
+
+    pub fn history(&self) -> &History {
+        &self.history
+    }
+
+    pub fn last_trace(&self) -> Option<&Trace> {
+        self.trace.as_ref()
+    }
+
+    pub fn renderer(&self) -> &Renderer {
+        &self.renderer
+    }
+
+    pub fn validation(&self) -> Option<&Arc<ValidationLog>> {
+        self.validation.as_ref()
+    }
+
+    pub fn device(&self) -> &Arc<Device> {
+        &self.device
+    }
+
+    pub fn stats(&self) -> SessionStats {
+        let live = self.renderer.upload_stats();
+        SessionStats {
+            geometry_bytes: self.retired.geometry_bytes + live.geometry_bytes,
+            transfer_bytes: self.retired.transfer_bytes + live.transfer_bytes,
+            ..self.stats
+        }
+    }
+
+    /// The pixel position of a world point in the current view.
+    pub fn project(&self, world: DVec3) -> Option<DVec2> {
+        project(&self.camera, self.settings.extent, world)
+    }
+
+    /// Renders a frame of the current state.
+    pub fn render(&mut self, req: FrameRequest) -> Result<FrameOutput> {
+        let out = self
+            .renderer
+            .render(&self.scene, &self.camera, req)
+            .context("rendering a frame")?;
+        self.ids_stale = false;
+        self.stats.frames += 1;
+        Ok(out)
+    }
+
+    pub fn screenshot(&mut self) -> Result<image::RgbaImage> {
+        let req = FrameRequest {
+            output: true,
+            ..FrameRequest::default()
+        };
+        self.render(req)?.image.context("the frame reads its output back")
+    }
+
+    /// The object under a pixel position in the current view, from the
+    /// object-id target (a frame is rendered first if the view changed).
+    pub fn pick(&mut self, pos: DVec2) -> Result<Option<u32>> {
+        if self.ids_stale {
+            self.render(FrameRequest::default())?;
+        }
+        Ok(picking::pick(&mut self.renderer, pos)?)
+    }
+
+    /// The projected centre of every shown object's bounding volume.
+    pub fn projected_centres(&self) -> Vec<(u32, Option<DVec2>)> {
+        self.scene
+            .objects
+            .iter()
+            .zip(&self.resolved.features)
+            .filter(|(_, f)| f.visible)
+            .map(|(o, _)| (o.id, self.project(o.obb.centre)))
+            .collect()
+    }
+
+    /// Handles one event. Errors leave the session usable: a failed edit
+    /// changes nothing.
+    pub fn handle(&mut self, event: &Event) -> Result<()> {
+        match event {
+            Event::MouseDown { pos, button, modifiers } => self.mouse_down(*pos, *button, *modifiers),
+            Event::MouseMove { pos, .. } => self.mouse_move(*pos),
+            Event::MouseUp { pos, button, .. } => self.mouse_up(*pos, *button),
+            Event::DoubleClick { pos, button, .. } => match button {
+                Button::Left => self.double_click(*pos),
+                _ => Ok(()),
+            },
+            Event::Wheel { delta, .. } => {
+                self.move_camera(camera_control::zoom(&self.camera, WHEEL_ZOOM.powf(*delta)));
+                Ok(())
+            }
+            Event::Key { key, modifiers } => self.key(*key, *modifiers),
+            Event::Step(s) => self.step(s),
+        }
+    }
+
+    fn move_camera(&mut self, mut cam: Camera) {
+        camera_control::update_clip(&mut cam, &self.scene);
+        self.camera = cam;
+        self.ids_stale = true;
+    }
+
+    fn mouse_down(&mut self, pos: DVec2, button: Button, modifiers: Modifiers) -> Result<()> {
+        if self.gesture.is_some() {
+            // A second button during a gesture is ignored.
+            return Ok(());
+        }
+        let g = match button {
+            Button::Right => Gesture::Orbit { last: pos },
+            Button::Middle => Gesture::Pan { last: pos },
+            Button::Left => {
+                let on = match self.pick(pos)? {
+                    Some(id) if self.selection.contains(id) => {
+                        let was_reference = self.selection.reference() == Some(id);
+                        if !was_reference {
+                            self.selection.set_reference(id);
+                            self.selection_changed()?;
+                        }
+                        Press::Selected { id, was_reference }
+                    }
+                    _ => Press::Other,
+                };
+                Gesture::Pending {
+                    start: pos,
+                    modifiers,
+                    on,
+                }
+            }
+        };
+        self.gesture = Some((button, g));
+        Ok(())
+    }
+
+    fn mouse_move(&mut self, pos: DVec2) -> Result<()> {
+        let Some((button, g)) = self.gesture.take() else {
+            return Ok(());
+        };
+        let next = match g {
+            Gesture::Pending { start, modifiers, on } if (pos - start).length() <= CLICK_SLOP_PX => {
+                Gesture::Pending { start, modifiers, on }
+            }
+            Gesture::Pending { start, modifiers, on } => match on {
+                Press::Selected { id, .. } => {
+                    let mut d = self.begin_drag(self.mode, id, start)?;
+                    self.drag_to(&mut d, pos)?;
+                    Gesture::Drag(Box::new(d))
+                }
+                Press::Other => Gesture::Stroke {
+                    tool: self.tool,
+                    path: vec![start, pos],
+                    combine: if modifiers.ctrl {
+                        Combine::Remove
+                    } else if modifiers.shift {
+                        Combine::Add
+                    } else {
+                        Combine::Replace
+                    },
+                },
+            },
+            Gesture::Drag(mut d) => {
+                self.drag_to(&mut d, pos)?;
+                Gesture::Drag(d)
+            }
+            Gesture::Stroke {
+                tool,
+                mut path,
+                combine,
+            } => {
+                path.push(pos);
+                Gesture::Stroke { tool, path, combine }
+            }
+            Gesture::Orbit { last } => {
+                let d = (pos - last) * ORBIT_DEG_PER_PX.to_radians();
+                self.move_camera(camera_control::orbit(&self.camera, -d.x, d.y));
+                Gesture::Orbit { last: pos }
+            }
+            Gesture::Pan { last } => {
+                self.move_camera(camera_control::pan(&self.camera, self.settings.extent, pos - last));
+                Gesture::Pan { last: pos }
+            }
+        };
+        self.gesture = Some((button, next));
+        Ok(())
+    }
+
+    fn mouse_up(&mut self, pos: DVec2, button: Button) -> Result<()> {
+        match self.gesture.take() {
+            None => Ok(()),
+            Some((b, g)) if b != button => {
+                self.gesture = Some((b, g));
+                Ok(())
+            }
+            Some((_, g)) => match g {
+                Gesture::Pending { on, .. } => {
+                    self.trace = Some(Trace::Click(pos));
+                    match on {
+                        Press::Selected {
+                            id,
+                            was_reference: true,
+                        } if self.mode == Mode::Anchor => self.centre_anchor(id, pos),
+                        _ => Ok(()),
+                    }
+                }
+                Gesture::Drag(mut d) => {
+                    if d.path.last() != Some(&pos) {
+                        self.drag_to(&mut d, pos)?;
+                    }
+                    self.trace = Some(Trace::Drag {
+                        mode: d.mode,
+                        path: d.path.clone(),
+                    });
+                    self.history.push(Edit {
+                        label: d.mode.name().into(),
+                        objects: d.objects,
+                        before: d.before,
+                        after: d.current,
+                    });
+                    Ok(())
+                }
+                Gesture::Stroke {
+                    tool,
+                    mut path,
+                    combine,
+                } => {
+                    if path.last() != Some(&pos) {
+                        path.push(pos);
+                    }
+                    if let Some(stroke) = tool.stroke(&path) {
+                        let hits = stroke.hits(&self.projected_centres());
+                        self.selection.apply_stroke(&hits, combine);
+                        self.selection_changed()?;
+                        self.trace = Some(Trace::Stroke(stroke));
+                    }
+                    Ok(())
+                }
+                Gesture::Orbit { .. } | Gesture::Pan { .. } => {
+                    self.gesture = Some((button, g));
+                    self.mouse_move(pos)?;
+                    self.gesture = None;
+                    Ok(())
+                }
+            },
+        }
+    }
+
+    fn double_click(&mut self, pos: DVec2) -> Result<()> {
+        self.cancel_gesture()?;
+        match self.pick(pos)? {
+            None => self.selection.clear(),
+            Some(id) => {
+                self.selection.toggle(id);
+            }
+        }
+        self.trace = Some(Trace::Click(pos));
+        self.selection_changed()
+    }
+
+    fn key(&mut self, key: Key, m: Modifiers) -> Result<()> {
+        match key {
+            Key::Char('z') if m.ctrl && m.shift => self.redo(),
+            Key::Char('z') if m.ctrl => self.undo(),
+            Key::Char('y') if m.ctrl => self.redo(),
+            Key::Char(c) if !m.ctrl && !m.alt => {
+                match c {
+                    'a' => self.mode = Mode::Anchor,
+                    's' => self.mode = Mode::Scale,
+                    'd' => self.mode = Mode::Direction,
+                    'p' => self.mode = Mode::Projector,
+                    'b' => self.tool = StrokeTool::Box,
+                    'c' => self.tool = StrokeTool::Circle,
+                    'l' => self.tool = StrokeTool::Lasso,
+                    'f' => return self.step(&Step::Fit),
+                    _ => {}
+                }
+                Ok(())
+            }
+            Key::Escape => self.cancel_gesture(),
+            _ => Ok(()),
+        }
+    }
+
+    /// Drops the gesture in progress; a drag's preview is reverted.
+    pub fn cancel_gesture(&mut self) -> Result<()> {
+        if let Some((_, Gesture::Drag(d))) = self.gesture.take() {
+            self.apply(&d.objects, &d.before)?;
+        }
+        Ok(())
+    }
+
+    fn step(&mut self, s: &Step) -> Result<()> {
+        match s {
+            Step::Set { patch } => self.set_selected(patch),
+            Step::Select { ids, names, reference } => {
+                let mut all = ids.clone();
+                for n in names {
+                    let found: Vec<u32> = self
+                        .scene
+                        .objects
+                        .iter()
+                        .filter(|o| &o.name == n)
+                        .map(|o| o.id)
+                        .collect();
+                    if found.is_empty() {
+                        bail!("no object named {n:?} in scene {:?}", self.scene.name);
+                    }
+                    all.extend(found);
+                }
+                check_ids(&self.scene, &all, "select")?;
+                if let Some(r) = reference {
+                    if !all.contains(r) {
+                        bail!("the reference object {r} is not among the selected ids {all:?}");
+                    }
+                }
+                self.cancel_gesture()?;
+                self.selection.replace(&all, *reference);
+                self.selection_changed()
+            }
+            Step::Mode(m) => {
+                self.mode = *m;
+                Ok(())
+            }
+            Step::Tool(t) => {
+                self.tool = *t;
+                Ok(())
+            }
+            Step::Orbit { yaw_deg, pitch_deg } => {
+                self.move_camera(camera_control::orbit(
+                    &self.camera,
+                    yaw_deg.to_radians(),
+                    pitch_deg.to_radians(),
+                ));
+                Ok(())
+            }
+            Step::Pan { dx, dy } => {
+                self.move_camera(camera_control::pan(
+                    &self.camera,
+                    self.settings.extent,
+                    DVec2::new(*dx, *dy),
+                ));
+                Ok(())
+            }
+            Step::Zoom { factor } => {
+                if !(factor.is_finite() && *factor > 0.0) {
+                    bail!("zoom factor {factor} is out of range: expected a finite value > 0");
+                }
+                self.move_camera(camera_control::zoom(&self.camera, *factor));
+                Ok(())
+            }
+            Step::Fit => {
+                let shown: Vec<bool> = self.resolved.features.iter().map(|f| f.visible).collect();
+                self.camera = camera_control::fit(&self.scene, &shown, &self.camera, self.settings.extent);
+                self.ids_stale = true;
+                Ok(())
+            }
+            Step::Camera(orbit) => {
+                let [w, h] = self.settings.extent;
+                let mut c = default_camera(&self.scene, w as f64 / h.max(1) as f64, *orbit);
+                c.depth = self.settings.depth;
+                self.camera = c;
+                self.ids_stale = true;
+                Ok(())
+            }
+            Step::Undo => self.undo(),
+            Step::Redo => self.redo(),
+        }
+    }
+
+    /// Applies a patch to every selected object, as one undo step.
+    pub fn set_selected(&mut self, patch: &ObjectStyle) -> Result<()> {
+        if self.selection.is_empty() {
+            bail!("nothing is selected");
+        }
+        self.cancel_gesture()?;
+        let objects: Vec<usize> = self.selection.ids().iter().map(|&id| id as usize - 1).collect();
+        let before: Vec<ObjectStyle> = objects.iter().map(|&k| self.per_object[k].clone()).collect();
+        let after: Vec<ObjectStyle> = before
+            .iter()
+            .map(|b| {
+                let mut a = b.clone();
+                a.overlay(patch);
+                a
+            })
+            .collect();
+        self.apply(&objects, &after)?;
+        self.history.push(Edit {
+            label: "set".into(),
+            objects,
+            before,
+            after,
+        });
+        Ok(())
+    }
+
+    pub fn undo(&mut self) -> Result<()> {
+        self.cancel_gesture()?;
+        if let Some(e) = self.history.undo() {
+            self.apply(&e.objects, &e.after)?;
+        }
+        Ok(())
+    }
+
+    pub fn redo(&mut self) -> Result<()> {
+        self.cancel_gesture()?;
+        if let Some(e) = self.history.redo() {
+            self.apply(&e.objects, &e.after)?;
+        }
+        Ok(())
+    }
+
+    fn selection_changed(&mut self) -> Result<()> {
+        self.renderer
+            .set_selection(&self.style.display, &self.selection.to_display())?;
+        self.settings.selection = self.selection.to_display();
+        Ok(())
+    }
+
+    /// Gives `objects` (scene indices) new settings: their feature sets are
+    /// recomputed, new curves or images take a free layer (one upload
+    /// each), and their push constants are rewritten. Nothing else changes;
+    /// on error nothing changes at all.
+    fn apply(&mut self, objects: &[usize], styles: &[ObjectStyle]) -> Result<()> {
+        let mut features = Vec::with_capacity(objects.len());
+        for (&k, st) in objects.iter().zip(styles) {
+            let obj = self
+                .scene
+                .objects
+                .get(k)
+                .ok_or_else(|| anyhow!("object index {k} is out of range"))?;
+            features.push(self.style.feature_set(&self.scene, obj, st, 0)?);
+        }
+        let mut in_use = vec![false; self.resolved.transfers.len()];
+        for (k, f) in self.resolved.features.iter().enumerate() {
+            if !objects.contains(&k) {
+                in_use[f.transfer] = true;
+            }
+        }
+        let mut transfers = self.resolved.transfers.clone();
+        let mut slots = self.slots.clone();
+        let mut uploads = Vec::new();
+        for (f, st) in features.iter_mut().zip(styles) {
+            let t = st.transfer.clone().unwrap_or(TransferFn::None);
+            let Some(place) = slots.place(&mut transfers, &t, &in_use) else {
+                // Every layer is in use: start over with fresh spares.
+                for (&k, st) in objects.iter().zip(styles) {
+                    self.per_object[k] = st.clone();
+                }
+                return self.rebuild();
+            };
+            in_use.resize(transfers.len(), false);
+            in_use[place.index()] = true;
+            if let Placement::Replaced(i) = place {
+                uploads.push(i);
+            }
+            f.transfer = place.index();
+        }
+        for &i in &uploads {
+            self.renderer.update_transfer(i, &transfers[i])?;
+        }
+        let mut shown_changed = false;
+        for ((&k, st), f) in objects.iter().zip(styles).zip(features) {
+            shown_changed |= self.resolved.features[k].visible != f.visible;
+            self.per_object[k] = st.clone();
+            self.resolved.features[k] = f;
+        }
+        self.resolved.transfers = transfers;
+        self.slots = slots;
+        self.renderer.update_features(&self.scene, &self.resolved, objects)?;
+        if shown_changed {
+            self.ids_stale = true;
+        }
+        Ok(())
+    }
+
+    /// A new renderer for the current settings: the fallback when every
+    /// transfer layer is taken.
+    fn rebuild(&mut self) -> Result<()> {
+        let (resolved, slots) = resolve_with_spares(&self.style, &self.scene, &self.per_object)?;
+        let renderer = Renderer::new(&self.device, &self.scene, &resolved, &self.style, self.settings.clone())?;
+        let old = std::mem::replace(&mut self.renderer, renderer).upload_stats();
+        self.retired.geometry_bytes += old.geometry_bytes;
+        self.retired.transfer_bytes += old.transfer_bytes;
+        self.stats.renderers_built += 1;
+        self.resolved = resolved;
+        self.slots = slots;
+        self.ids_stale = true;
+        log::info!("every transfer layer was in use: rebuilt the renderer");
+        Ok(())
+    }
+
+    fn begin_drag(&self, mode: Mode, id: u32, start: DVec2) -> Result<Drag> {
+        let mut objects: Vec<usize> = self.selection.ids().iter().map(|&i| i as usize - 1).collect();
+        let reference = match objects.iter().position(|&k| k == id as usize - 1) {
+            Some(r) => r,
+            None => {
+                objects.push(id as usize - 1);
+                objects.len() - 1
+            }
+        };
+        let features: Vec<FeatureSet> = objects.iter().map(|&k| self.resolved.features[k].clone()).collect();
+        let before: Vec<ObjectStyle> = objects.iter().map(|&k| self.per_object[k].clone()).collect();
+        let pr = features[reference].projector;
+        let obj = &self.scene.objects[objects[reference]];
+        let plane = manip::reference_plane(&obj.obb, pr.anchor, self.camera.eye);
+        let size = self.settings.extent;
+        let first_hit = manip::intersect(&pixel_ray(&self.camera, size, start), &plane);
+        let along = manip::screen_direction(
+            |w| project(&self.camera, size, w),
+            pr.anchor,
+            pr.direction,
+            pr.extent * pr.scale * 0.25,
+        )
+        .unwrap_or(DVec2::new(0.0, -1.0));
+        Ok(Drag {
+            mode,
+            start,
+            reference,
+            current: before.clone(),
+            objects,
+            before,
+            features,
+            plane,
+            first_hit,
+            anchor_px: project(&self.camera, size, pr.anchor),
+            along,
+            path: vec![start],
+        })
+    }
+
+    /// `st` with its scale set so that the gradient's world length s·L is
+    /// `length` for the anchor and direction `st` has.
+    fn with_length(&self, k: usize, mut st: ObjectStyle, length: f64) -> Result<ObjectStyle> {
+        st.scale = Some(1.0);
+        let unit = self.style.feature_set(&self.scene, &self.scene.objects[k], &st, 0)?;
+        let s = length / unit.projector.extent;
+        st.scale = Some(if s.is_finite() && s > 0.0 { s } else { 1.0 });
+        Ok(st)
+    }
+
+    /// Moves a drag to `pos`: new settings for its objects from what they
+    /// were at the press, applied live (the undo step is recorded on
+    /// release).
+    fn drag_to(&mut self, d: &mut Drag, pos: DVec2) -> Result<()> {
+        let size = self.settings.extent;
+        let hit = manip::intersect(&pixel_ray(&self.camera, size, pos), &d.plane);
+        let pairs = d.objects.iter().zip(d.before.iter().zip(&d.features));
+        let styles: Vec<ObjectStyle> = match d.mode {
+            Mode::Anchor => {
+                let (Some(first), Some(hit)) = (d.first_hit, hit) else {
+                    return Ok(());
+                };
+                let offset = hit - first;
+                pairs
+                    .map(|(&k, (st, f))| {
+                        let moved = ObjectStyle {
+                            anchor: Some(f.projector.anchor + offset),
+                            ..st.clone()
+                        };
+                        self.with_length(k, moved, f.projector.scale * f.projector.extent)
+                    })
+                    .collect::<Result<_>>()?
+            }
+            Mode::Scale => {
+                let s0 = d.features[d.reference].projector.scale;
+                let factor = manip::scale_factor(d.anchor_px.unwrap_or(d.start), d.start, pos);
+                let s = (s0 * factor).clamp(manip::SCALE_RANGE.0, manip::SCALE_RANGE.1);
+                d.before
+                    .iter()
+                    .map(|st| ObjectStyle {
+                        scale: Some(s),
+                        ..st.clone()
+                    })
+                    .collect()
+            }
+            Mode::Direction => {
+                let angle = manip::drag_angle(d.start, pos, d.along, size[1]);
+                let (right, _) = camera_control::screen_axes(&self.camera);
+                pairs
+                    .map(|(&k, (st, f))| {
+                        let pr = &f.projector;
+                        let view = (pr.anchor - self.camera.eye).normalize_or(DVec3::Z);
+                        let l = manip::direction_axis(pr.direction, view, right);
+                        let turned = ObjectStyle {
+                            direction: Some(DirectionSource::Fixed(manip::rotate(pr.direction, l, angle))),
+                            symmetric: Some(false),
+                            ..st.clone()
+                        };
+                        self.with_length(k, turned, pr.scale * pr.extent)
+                    })
+                    .collect::<Result<_>>()?
+            }
+            Mode::Projector => {
+                let (Some(first), Some(hit)) = (d.first_hit, hit) else {
+                    return Ok(());
+                };
+                let Some((anchor, dir, length)) = manip::projector_from_line(first, hit) else {
+                    return Ok(());
+                };
+                pairs
+                    .map(|(&k, (st, _))| {
+                        let drawn = ObjectStyle {
+                            anchor: Some(anchor),
+                            direction: Some(DirectionSource::Fixed(dir)),
+                            symmetric: Some(false),
+                            ..st.clone()
+                        };
+                        self.with_length(k, drawn, length)
+                    })
+                    .collect::<Result<_>>()?
+            }
+        };
+        self.apply(&d.objects, &styles)?;
+        d.current = styles;
+        d.path.push(pos);
+        Ok(())
+    }
+
+    /// A click on the reference object in anchor mode: its anchor moves to
+    /// the point of the reference plane under the cursor, and every other
+    /// selected anchor by the same offset.
+    fn centre_anchor(&mut self, id: u32, pos: DVec2) -> Result<()> {
+        let mut d = self.begin_drag(Mode::Anchor, id, pos)?;
+        d.first_hit = Some(d.features[d.reference].projector.anchor);
+        self.drag_to(&mut d, pos)?;
+        self.history.push(Edit {
+            label: "centre anchor".into(),
+            objects: d.objects,
+            before: d.before,
+            after: d.current,
+        });
+        Ok(())
+    }
+
+    /// The edited style: the loaded one plus, for every object whose
+    /// settings changed, an override by index with all of its settings.
+    pub fn edited_style(&self) -> Style {
+        let mut s = self.original.clone();
+        for (k, (now, was)) in self.per_object.iter().zip(&self.loaded).enumerate() {
+            if now != was {
+                let path = format!("objects[{}]", s.overrides.len());
+                s.overrides.push((Selector::Index(k), now.clone(), path));
+            }
+        }
+        s
+    }
+
+    /// Saves the edited style as JSON, atomically (temporary file, fsync,
+    /// rename).
+    pub fn save_style(&self, path: &Path) -> Result<()> {
+        let mut text = serde_json::to_string_pretty(&self.edited_style().to_value())?;
+        text.push('\n');
+        crate::output::write_atomic(path, text.as_bytes()).with_context(|| format!("cannot write {}", path.display()))
+    }
+
+    /// Renders the final frames (as `app::render` does) and shuts the device
+    /// down, so that validation counts include leaks.
+    pub fn finish(mut self, frames: u32, warmup: u32, read_gbuffer: bool) -> Result<RenderReport> {
+        self.cancel_gesture()?;
+        let frames = frames.max(1);
+        let total = frames + warmup;
+        let mut per_pass: Vec<Vec<f64>> = Vec::new();
+        let mut names = Vec::new();
+        let (mut record, mut wall, mut gpu) = (Vec::new(), Vec::new(), Vec::new());
+        let mut last = None;
+        for k in 0..total {
+            let final_frame = k + 1 == total;
+            let out = self.render(FrameRequest {
+                output: final_frame,
+                gbuffer: read_gbuffer && final_frame,
+                enhance: false,
+            })?;
+            if k < warmup {
+                continue;
+            }
+            names = out.passes.iter().map(|p| p.name).collect();
+            per_pass.resize(names.len(), Vec::new());
+            for (slot, p) in per_pass.iter_mut().zip(&out.passes) {
+                slot.extend(p.gpu_ms);
+            }
+            gpu.push(out.passes.iter().filter_map(|p| p.gpu_ms).sum::<f64>());
+            record.push(out.record_ms);
+            wall.push(out.record_ms + out.submit_wait_ms);
+            last = Some(out);
+        }
+        let last = last.expect("at least one frame");
+        let passes = names
+            .iter()
+            .zip(&per_pass)
+            .map(|(&name, v)| PassTiming {
+                name,
+                gpu_ms: (!v.is_empty()).then(|| median(v)),
+            })
+            .collect();
+        let images = self.renderer.image_names();
+        let origin = self.renderer.origin();
+        let resolved = self.feature_sets();
+        let Session {
+            scene,
+            camera,
+            validation,
+            renderer,
+            device,
+            ..
+        } = self;
+        drop(renderer);
+        let (dev_name, driver) = (device.name.clone(), device.driver.clone());
+        drop(device);
+        Ok(RenderReport {
+            scene,
+            resolved,
+            camera,
+            image: last.image.context("the last frame reads the output back")?,
+            gbuffer: last.gbuffer,
+            enhance: None,
+            origin,
+            passes,
+            gpu_frame_ms: median(&gpu),
+            record_ms: median(&record),
+            frame_ms: median(&wall),
+            images,
+            device: dev_name,
+            driver,
+            validation,
+        })
+    }
+}
+
+fn check_ids(scene: &Scene, ids: &[u32], what: &str) -> Result<()> {
+    for (k, &id) in ids.iter().enumerate() {
+        if id == 0 || id as usize > scene.objects.len() {
+            bail!(
+                "{what}: object id {id} (entry {k}) is out of range: the scene has ids 1..={}",
+                scene.objects.len()
+            );
+        }
+    }
+    Ok(())
+}
