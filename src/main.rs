@@ -53,10 +53,12 @@ struct RenderArgs {
     scene: Option<PathBuf>,
     #[arg(long, default_value = "projtex.png")]
     out: PathBuf,
-    #[arg(long, default_value_t = 1024)]
-    width: u32,
-    #[arg(long, default_value_t = 768)]
-    height: u32,
+    /// Image width [default: 1024, or the script's viewport].
+    #[arg(long)]
+    width: Option<u32>,
+    /// Image height [default: 768, or the script's viewport].
+    #[arg(long)]
+    height: Option<u32>,
     /// A style file (JSON): gradients, transfer functions, enhancement.
     #[arg(long)]
     style: Option<PathBuf>,
@@ -91,6 +93,10 @@ struct RenderArgs {
     /// Object ids to highlight, comma-separated; the first is the reference.
     #[arg(long, value_delimiter = ',')]
     highlight: Vec<u32>,
+    /// Replay an interaction script (JSON events and steps) before the
+    /// final frame; its screenshots and styles go beside --out.
+    #[arg(long)]
+    script: Option<PathBuf>,
 }
 
 fn run() -> Result<ExitCode> {
@@ -148,7 +154,12 @@ fn run() -> Result<ExitCode> {
                 reference: a.highlight.first().copied(),
                 ids: a.highlight.clone(),
             };
-            let mut settings = projtex::render::RenderSettings::new([a.width, a.height]);
+            let script = match &a.script {
+                Some(p) => Some(projtex::interact::Script::load(p)?),
+                None => None,
+            };
+            let [width, height] = extent(&a, script.as_ref())?;
+            let mut settings = projtex::render::RenderSettings::new([width, height]);
             if a.analytic_curves {
                 settings.curves = projtex::render::settings::CurveEval::Analytic;
             }
@@ -156,7 +167,10 @@ fn run() -> Result<ExitCode> {
                 scene: a.scene.clone(),
                 style: a.style.clone(),
                 settings,
-                orbit: a.camera.unwrap_or_default(),
+                orbit: a
+                    .camera
+                    .or_else(|| script.as_ref().and_then(|s| s.camera))
+                    .unwrap_or_default(),
                 no_edges: a.no_edges,
                 no_unsharp: a.no_unsharp,
                 validate: a.validate,
@@ -165,7 +179,16 @@ fn run() -> Result<ExitCode> {
                 selection,
                 ..RenderJob::default()
             };
-            let report = app::render(&job)?;
+            let report = match &script {
+                Some(s) => {
+                    let (report, written) = projtex::interact::script::render(&job, s, &a.out)?;
+                    for p in written.screenshots.iter().chain(&written.styles) {
+                        eprintln!("wrote {}", p.display());
+                    }
+                    report
+                }
+                None => app::render(&job)?,
+            };
             projtex::output::write_png(&a.out, &report.image).map_err(anyhow::Error::msg)?;
             let (errors, warnings) = report.validation_counts();
             if a.json {
@@ -174,8 +197,8 @@ fn run() -> Result<ExitCode> {
                 eprintln!(
                     "wrote {} ({}×{}, {} objects, {} triangles) on {}",
                     a.out.display(),
-                    a.width,
-                    a.height,
+                    width,
+                    height,
                     report.scene.objects.len(),
                     report.scene.stats.triangles,
                     report.device
@@ -204,6 +227,30 @@ fn run() -> Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
     }
+}
+
+/// The image size: the flags, else the script's viewport, else 1024×768. A
+/// script's positions refer to its viewport, so flags that disagree with it
+/// are an error.
+fn extent(a: &RenderArgs, script: Option<&projtex::interact::Script>) -> Result<[u32; 2]> {
+    let viewport = script.and_then(|s| s.viewport);
+    let size = [
+        a.width.or(viewport.map(|v| v[0])).unwrap_or(1024),
+        a.height.or(viewport.map(|v| v[1])).unwrap_or(768),
+    ];
+    if let (Some(v), Some(s)) = (viewport, script) {
+        if v != size {
+            anyhow::bail!(
+                "{}: viewport: the script's positions are for {}×{}, but --width/--height ask for {}×{}",
+                s.file,
+                v[0],
+                v[1],
+                size[0],
+                size[1]
+            );
+        }
+    }
+    Ok(size)
 }
 
 fn main() -> ExitCode {

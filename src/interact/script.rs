@@ -584,6 +584,22 @@ pub fn run(session: &mut Session, script: &Script, out: &Path) -> Result<ScriptO
     Ok(written)
 }
 
+/// `projtex render --script`: loads the job's scene and style, replays the
+/// script in a session, then renders the final frames as `app::render`
+/// does (validation counted after the device is gone).
+pub fn render(
+    job: &crate::app::RenderJob,
+    script: &Script,
+    out: &Path,
+) -> Result<(crate::app::RenderReport, ScriptOutput)> {
+    let scene = crate::app::load_scene(job.scene.as_deref())?;
+    let style = crate::app::load_style(job.style.as_deref())?;
+    let mut session = Session::new(scene, style, job)?;
+    let written = run(&mut session, script, out)?;
+    let report = session.finish(job.frames, job.warmup, job.read_gbuffer)?;
+    Ok((report, written))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -658,6 +658,7 @@ impl Session {
         if self.selection.is_empty() {
             bail!("nothing is selected");
         }
+        check_patch(patch)?;
         self.cancel_gesture()?;
         let objects: Vec<usize> = self.selection.ids().iter().map(|&id| id as usize - 1).collect();
         let before: Vec<ObjectStyle> = objects.iter().map(|&k| self.per_object[k].clone()).collect();
@@ -1010,6 +1011,27 @@ impl Session {
             validation,
         })
     }
+}
+
+/// What the style reader checks and the feature-set resolution does not
+/// (a patch built in code skips the reader).
+fn check_patch(p: &ObjectStyle) -> Result<()> {
+    match &p.transfer {
+        Some(TransferFn::Curve { points, .. }) => {
+            crate::transfer::check_curve(points).map_err(|m| anyhow!("transfer curve: {m}"))?
+        }
+        Some(TransferFn::Gray(g)) if !(0.0..=1.0).contains(g) => bail!("transfer gray {g} is outside [0, 1]"),
+        Some(TransferFn::Image { samples, path }) if samples.len() < 2 => {
+            bail!("transfer image {} has fewer than 2 samples", path.display())
+        }
+        _ => {}
+    }
+    if let Some(l) = p.levels {
+        if !l.iter().all(|x| (0.0..=1.0).contains(x)) {
+            bail!("levels {l:?} are outside [0, 1]");
+        }
+    }
+    Ok(())
 }
 
 fn check_ids(scene: &Scene, ids: &[u32], what: &str) -> Result<()> {
