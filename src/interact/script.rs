@@ -6,6 +6,7 @@
 //! {
 //!   "viewport": [480, 360],
 //!   "camera": {"azimuth": 35, "elevation": 25, "zoom": 1},
+//!   "overlay": false,
 //!   "events": [
 //!     {"type": "double_click", "x": 240, "y": 180},
 //!     {"type": "screenshot", "path": "selected.png", "overlay": true},
@@ -16,6 +17,10 @@
 //!   ]
 //! }
 //! ```
+//!
+//! `viewport` is the image size the positions refer to (the default for
+//! `--width`/`--height`; other sizes are an error), `camera` the starting
+//! view, and `overlay` draws the last gesture over the final `--out` frame.
 //!
 //! Event types and their fields (positions are pixels, whole values at
 //! pixel centres; `button` is `left` (default), `middle` or `right`;
@@ -97,6 +102,8 @@ pub struct Script {
     pub viewport: Option<[u32; 2]>,
     /// The starting view (the default framing from these angles).
     pub camera: Option<Orbit>,
+    /// Draw the last gesture over the final frame.
+    pub overlay: bool,
     pub steps: Vec<ScriptStep>,
 }
 
@@ -133,8 +140,11 @@ impl Script {
             return Err(top("(root)", "expected an object with \"events\"".into()));
         };
         for k in root.keys() {
-            if !["viewport", "camera", "events"].contains(&k.as_str()) {
-                return Err(top(k, "unknown key; expected one of viewport, camera, events".into()));
+            if !["viewport", "camera", "overlay", "events"].contains(&k.as_str()) {
+                return Err(top(
+                    k,
+                    "unknown key; expected one of viewport, camera, overlay, events".into(),
+                ));
             }
         }
         let viewport = match root.get("viewport") {
@@ -154,6 +164,12 @@ impl Script {
         let camera = match root.get("camera") {
             None => None,
             Some(c) => Some(parse_camera(c).map_err(|m| top("camera", m))?),
+        };
+        let overlay = match root.get("overlay") {
+            None => false,
+            Some(b) => b
+                .as_bool()
+                .ok_or_else(|| top("overlay", format!("expected true or false, got {b}")))?,
         };
         let events = root
             .get("events")
@@ -176,6 +192,7 @@ impl Script {
             file: file.into(),
             viewport,
             camera,
+            overlay,
             steps,
         })
     }
@@ -596,7 +613,11 @@ pub fn render(
     let style = crate::app::load_style(job.style.as_deref())?;
     let mut session = Session::new(scene, style, job)?;
     let written = run(&mut session, script, out)?;
-    let report = session.finish(job.frames, job.warmup, job.read_gbuffer)?;
+    let trace = session.last_trace().cloned();
+    let mut report = session.finish(job.frames, job.warmup, job.read_gbuffer)?;
+    if let (true, Some(t)) = (script.overlay, &trace) {
+        overlay::draw_trace(&mut report.image, t);
+    }
     Ok((report, written))
 }
 
