@@ -627,6 +627,10 @@ fn gradient_edits_touch_only_the_selection_and_upload_at_most_one_layer() {
         },
     );
     assert_ne!(s.pick(p).unwrap(), Some(hide));
+    // The image is still resident: no upload.
+    let ramp = TransferFn::from_image(&std::path::absolute(&png).unwrap()).unwrap();
+    set(&mut s, transfer(ramp.clone()));
+    assert_eq!(s.stats().transfer_bytes - base.transfer_bytes, 3 * layer);
     assert_eq!(s.stats().geometry_bytes, base.geometry_bytes);
     assert_eq!(s.stats().renderers_built, 1);
 
@@ -635,6 +639,8 @@ fn gradient_edits_touch_only_the_selection_and_upload_at_most_one_layer() {
     s.save_style(&path).unwrap();
     let back = Style::load(&path).unwrap().resolve(s.scene()).unwrap();
     assert_eq!(back, s.feature_sets());
+    assert!(back.transfers.contains(&ramp) && back.transfers.contains(&curve(0.2)));
+    assert!(back.features.iter().any(|f| !f.visible));
     let names: Vec<String> = std::fs::read_dir(&dir)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
