@@ -50,7 +50,7 @@ pub fn pixel_ray(cam: &Camera, size: [u32; 2], pos: DVec2) -> Ray {
 /// The pixel position of a world point; `None` at or behind the eye.
 pub fn project(cam: &Camera, size: [u32; 2], world: DVec3) -> Option<DVec2> {
     let clip = cam.view_projection(cam.eye, aspect(size)) * (world - cam.eye).extend(1.0);
-    if !(clip.w > 0.0) {
+    if clip.w.is_nan() || clip.w <= 0.0 {
         return None;
     }
     let ndc = DVec2::new(clip.x, clip.y) / clip.w;

@@ -14,7 +14,7 @@ pub fn pixel_at(size: [u32; 2], pos: DVec2) -> Option<[u32; 2]> {
     let x = (pos.x + 0.5).floor();
     let y = (pos.y + 0.5).floor();
     let inside = |v: f64, n: u32| v.is_finite() && v >= 0.0 && v < n as f64;
-    (inside(x, size[0]) && inside(y, size[1])).then(|| [x as u32, y as u32])
+    (inside(x, size[0]) && inside(y, size[1])).then_some([x as u32, y as u32])
 }
 
 /// An id read from the object-id target: 0 is empty canvas.
