@@ -136,21 +136,23 @@ fn docs() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("docs")
 }
 
-/// Mean absolute difference per channel, in 8-bit steps.
-fn mean_difference(a: &image::RgbaImage, b: &image::RgbaImage) -> f64 {
+/// The share of pixels where some channel differs by more than 16 steps.
+/// Rounding differences between CPUs (FMA contraction in lavapipe's
+/// shaders, say) can flip pixels right at a band edge, so a few may
+/// differ; a gesture that hits another object changes whole regions.
+fn share_differing(a: &image::RgbaImage, b: &image::RgbaImage) -> f64 {
     assert_eq!(a.dimensions(), b.dimensions());
-    let sum: u64 = a
-        .as_raw()
-        .iter()
-        .zip(b.as_raw())
-        .map(|(&x, &y)| (x as i32 - y as i32).unsigned_abs() as u64)
-        .sum();
-    sum as f64 / a.as_raw().len() as f64
+    let n = a
+        .pixels()
+        .zip(b.pixels())
+        .filter(|(p, q)| (0..3).any(|c| (p.0[c] as i32 - q.0[c] as i32).abs() > 16))
+        .count();
+    n as f64 / (a.width() * a.height()) as f64
 }
 
 /// Every script in docs/scripts replays cleanly and reproduces the images
-/// docs/interaction.md shows (within rounding noise of another CPU's
-/// rasterizer).
+/// docs/interaction.md shows (up to pixels that rounding on another CPU
+/// may flip).
 #[test]
 fn docs_scripts_reproduce_the_docs_images() {
     let d = temp_dir("script-docs");
@@ -192,8 +194,13 @@ fn docs_scripts_reproduce_the_docs_images() {
             let b = image::open(&committed)
                 .unwrap_or_else(|e| panic!("{} is not in docs/interaction: {e}", committed.display()))
                 .to_rgba8();
-            let diff = mean_difference(&a, &b);
-            assert!(diff < 0.5, "{}: mean difference {diff}", name.to_string_lossy());
+            let share = share_differing(&a, &b);
+            assert!(
+                share < 0.002,
+                "{}: {:.2}% of the pixels differ from the committed image",
+                name.to_string_lossy(),
+                share * 100.0
+            );
             compared += 1;
         }
     }
