@@ -175,6 +175,22 @@ impl Session {
     /// live edits and picking need), the camera or orbit, the enhancement
     /// switches, validation, the device and an initial selection.
     pub fn new(scene: Scene, style: Style, job: &RenderJob) -> Result<Self> {
+        let instance = Instance::new(job.validate)?;
+        let validation = job.validate.then(|| instance.log.clone());
+        let device = Device::new(instance, job.device.as_deref())?;
+        Self::with_device(device, validation, scene, style, job)
+    }
+
+    /// Like [`Session::new`], on a device the caller made (a window shares
+    /// its device with the session); `job.validate` and `job.device` are
+    /// the caller's business then, and `validation` is the log to report.
+    pub fn with_device(
+        device: Arc<Device>,
+        validation: Option<Arc<ValidationLog>>,
+        scene: Scene,
+        style: Style,
+        job: &RenderJob,
+    ) -> Result<Self> {
         let s = &job.settings;
         if s.samples != 1 {
             bail!(
@@ -197,9 +213,6 @@ impl Session {
         let mut selection = SelectionSet::default();
         check_ids(&scene, &job.selection.ids, "--highlight")?;
         selection.replace(&job.selection.ids, job.selection.reference);
-        let instance = Instance::new(job.validate)?;
-        let validation = job.validate.then(|| instance.log.clone());
-        let device = Device::new(instance, job.device.as_deref())?;
         let [w, h] = s.extent;
         let camera = job.camera.unwrap_or_else(|| {
             let mut c = default_camera(&scene, w as f64 / h.max(1) as f64, job.orbit);
@@ -208,7 +221,7 @@ impl Session {
         });
         let settings = RenderSettings {
             selection: selection.to_display(),
-            label_objects: job.validate,
+            label_objects: validation.is_some(),
             ..s.clone()
         };
         let renderer =
@@ -446,7 +459,11 @@ impl Session {
                 },
             },
             Gesture::Drag(mut d) => {
-                self.drag_to(&mut d, pos)?;
+                if let Err(e) = self.drag_to(&mut d, pos) {
+                    // A failed drag is no edit: back to the press.
+                    self.apply(&d.objects, &d.before)?;
+                    return Err(e);
+                }
                 Gesture::Drag(d)
             }
             Gesture::Stroke {
