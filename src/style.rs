@@ -484,6 +484,43 @@ impl ObjectStyle {
     }
 }
 
+impl Style {
+    /// The style file as text: one line per top-level key and per object
+    /// override, so that a saved style with many overrides stays readable.
+    pub fn to_json_text(&self) -> String {
+        let v = self.to_value();
+        let mut out = String::from("{\n");
+        let map = v.as_object().expect("a style is an object");
+        for (k, (key, value)) in map.iter().enumerate() {
+            let sep = if k + 1 == map.len() { "" } else { "," };
+            match value {
+                Value::Array(items) if key == "objects" && !items.is_empty() => {
+                    out.push_str(&format!("  {key:?}: [\n"));
+                    for (j, (sel, patch, _)) in self.overrides.iter().enumerate() {
+                        // The selector first, where a reader looks for it.
+                        let selector = match sel {
+                            Selector::Name(n) => format!("\"name\":{}", Value::from(n.as_str())),
+                            Selector::Index(i) => format!("\"index\":{i}"),
+                        };
+                        let rest = patch.to_value().to_string();
+                        let body = if rest == "{}" {
+                            format!("{{{selector}}}")
+                        } else {
+                            format!("{{{selector},{}", &rest[1..])
+                        };
+                        let s = if j + 1 == items.len() { "" } else { "," };
+                        out.push_str(&format!("    {body}{s}\n"));
+                    }
+                    out.push_str(&format!("  ]{sep}\n"));
+                }
+                _ => out.push_str(&format!("  {key:?}: {value}{sep}\n")),
+            }
+        }
+        out.push_str("}\n");
+        out
+    }
+}
+
 /// Whole numbers are written without a fraction, so `q` reads as a count.
 fn json_number(x: f64) -> Value {
     if x.fract() == 0.0 && x.abs() < 9.0e15 {
@@ -892,6 +929,8 @@ mod tests {
         let v = s.to_value();
         let back = Style::from_value(&v, "s.json", Path::new(".")).unwrap();
         assert_eq!(back, s, "{v:#}");
+        let text: Value = serde_json::from_str(&s.to_json_text()).unwrap();
+        assert_eq!(text, v);
         let p = patch_from_value(&json!({"gradient": {"q": 5}}), "x.json", "events[2]", Path::new(".")).unwrap();
         assert_eq!(p.q, Some(5.0));
         let e = patch_from_value(&json!({"gradient": {"f": 3}}), "x.json", "events[2]", Path::new(".")).unwrap_err();

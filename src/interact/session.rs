@@ -952,8 +952,7 @@ impl Session {
     /// Saves the edited style as JSON, atomically (temporary file, fsync,
     /// rename).
     pub fn save_style(&self, path: &Path) -> Result<()> {
-        let mut text = serde_json::to_string_pretty(&self.edited_style().to_value())?;
-        text.push('\n');
+        let text = self.edited_style().to_json_text();
         crate::output::write_atomic(path, text.as_bytes()).with_context(|| format!("cannot write {}", path.display()))
     }
 
