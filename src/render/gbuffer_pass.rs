@@ -189,6 +189,10 @@ impl GBufferPass {
         })
     }
 
+    pub fn has_model(&self, model: ShadingModel) -> bool {
+        self.pipelines.iter().any(|(m, _)| *m == model)
+    }
+
     /// Records the pass (Algorithm 1, lines 1–11). With `label_objects`,
     /// each object's draws get a debug label with its name.
     pub fn record(&self, cmd: vk::CommandBuffer, geometry: &Geometry, list: &DrawList, label_objects: bool) {
