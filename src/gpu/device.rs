@@ -22,6 +22,10 @@ pub struct Device {
     pub queue_family: u32,
     /// Nanoseconds per timestamp tick; `None` when the queue has no timestamps.
     pub timestamp_period_ns: Option<f64>,
+    /// The optional features that were enabled: only the two that indirect
+    /// multi-draws need (`multi_draw_indirect`, `draw_indirect_first_instance`),
+    /// where the device has them.
+    pub features: vk::PhysicalDeviceFeatures,
     allocator: ManuallyDrop<Mutex<Allocator>>,
     debug: Option<ash::ext::debug_utils::Device>,
 }
@@ -89,7 +93,17 @@ impl Device {
         let queue_info = [vk::DeviceQueueCreateInfo::default()
             .queue_family_index(queue_family)
             .queue_priorities(&priorities)];
-        let info = vk::DeviceCreateInfo::default().queue_create_infos(&queue_info);
+        // SAFETY: `physical` comes from this instance.
+        let supported = unsafe { instance.raw.get_physical_device_features(physical) };
+        // Enabling a feature changes nothing for code that does not use it.
+        let features = vk::PhysicalDeviceFeatures {
+            multi_draw_indirect: supported.multi_draw_indirect,
+            draw_indirect_first_instance: supported.draw_indirect_first_instance,
+            ..Default::default()
+        };
+        let info = vk::DeviceCreateInfo::default()
+            .queue_create_infos(&queue_info)
+            .enabled_features(&features);
         // SAFETY: `info` points at locals alive for the call.
         let raw = unsafe { instance.raw.create_device(physical, &info, None) }.call("vkCreateDevice")?;
         // SAFETY: the family was requested with one queue above.
@@ -142,6 +156,7 @@ impl Device {
             queue,
             queue_family,
             timestamp_period_ns,
+            features,
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
             debug,
         });
@@ -214,6 +229,11 @@ impl Device {
     pub fn wait_idle(&self) -> Result<(), GpuError> {
         // SAFETY: the device is alive.
         unsafe { self.raw.device_wait_idle() }.call("vkDeviceWaitIdle")
+    }
+
+    /// One indirect call can issue many draws, each with its own firstInstance.
+    pub fn multi_draw_indirect(&self) -> bool {
+        self.features.multi_draw_indirect == vk::TRUE && self.features.draw_indirect_first_instance == vk::TRUE
     }
 
     pub fn is_lavapipe(&self) -> bool {

@@ -168,6 +168,21 @@ impl DescriptorWrites {
         self
     }
 
+    /// `range` bytes from the start of `buffer`: what a dynamic uniform
+    /// buffer needs, whose dynamic offset is added to that window.
+    pub fn buffer_range(
+        mut self,
+        set: vk::DescriptorSet,
+        binding: u32,
+        ty: vk::DescriptorType,
+        buffer: vk::Buffer,
+        range: u64,
+    ) -> Self {
+        let info = vk::DescriptorBufferInfo::default().buffer(buffer).range(range);
+        self.buffers.push((set, binding, ty, info));
+        self
+    }
+
     pub fn submit(self, device: &Device) {
         let mut writes = Vec::with_capacity(self.images.len() + self.buffers.len());
         for (set, binding, ty, info) in &self.images {
