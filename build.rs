@@ -29,6 +29,10 @@ const PROGRAMS: &[(&str, &str, &[&str])] = &[
     ("enhance.comp", "enhance", &["EDGES", "UNSHARP", "MSAA"]),
     ("display.comp", "display", &["ENHANCE", "HIGHLIGHT", "MSAA"]),
     ("omega_eval.comp", "omega_eval", &["PAPER_LISTING"]),
+    ("overhead.vert", "overhead_vert", &["UBO", "SSBO"]),
+    ("overhead.frag", "overhead_frag", &["UBO", "SSBO"]),
+    ("overhead_floor.vert", "overhead_floor_vert", &[]),
+    ("overhead_floor.frag", "overhead_floor_frag", &[]),
 ];
 
 fn main() {
