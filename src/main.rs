@@ -45,6 +45,8 @@ enum BenchCommand {
     Accuracy(projtex::bench::accuracy::Args),
     /// Oriented-box volume against a thorough reference, and time per 100,000 vertices.
     Obb(projtex::bench::obb::Args),
+    /// CPU and GPU cost per object, for four ways of getting per-object parameters to the shaders.
+    Overhead(projtex::bench::overhead::Args),
 }
 
 #[derive(clap::Args)]
@@ -100,6 +102,7 @@ fn run() -> Result<ExitCode> {
             match which {
                 BenchCommand::Accuracy(a) => projtex::bench::accuracy::run(&a)?,
                 BenchCommand::Obb(a) => projtex::bench::obb::run(&a)?,
+                BenchCommand::Overhead(a) => projtex::bench::overhead::run(&a)?,
             }
             Ok(ExitCode::SUCCESS)
         }
