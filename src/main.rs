@@ -47,6 +47,8 @@ enum BenchCommand {
     Obb(projtex::bench::obb::Args),
     /// Frames per second of every shading model on the paper's datasets (its Table 2).
     Shading(projtex::bench::shading::Args),
+    /// CPU and GPU cost per object, for four ways of getting per-object parameters to the shaders.
+    Overhead(projtex::bench::overhead::Args),
 }
 
 #[derive(clap::Args)]
@@ -113,6 +115,7 @@ fn run() -> Result<ExitCode> {
                 BenchCommand::Accuracy(a) => projtex::bench::accuracy::run(&a)?,
                 BenchCommand::Obb(a) => projtex::bench::obb::run(&a)?,
                 BenchCommand::Shading(a) => projtex::bench::shading::run(&a)?,
+                BenchCommand::Overhead(a) => projtex::bench::overhead::run(&a)?,
             }
             Ok(ExitCode::SUCCESS)
         }

@@ -5,4 +5,5 @@ pub mod accuracy;
 pub mod datasets;
 pub mod measure;
 pub mod obb;
+pub mod overhead;
 pub mod shading;
