@@ -6,4 +6,5 @@
 
 pub mod bounds;
 pub mod gradient;
+pub mod hull;
 pub mod projector;
