@@ -7,4 +7,5 @@
 pub mod bounds;
 pub mod gradient;
 pub mod hull;
+pub mod obb_search;
 pub mod projector;

@@ -1,0 +1,803 @@
+//! Choosing the axes of an oriented box: PCA over the convex hull's surface
+//! (the baseline), a hull-based search (the default), and a slow, thorough
+//! reference search for tests and the benchmark.
+//!
+//! The search works on the hull, where a box with one axis fixed has an
+//! exact answer: the minimum-area rectangle of the hull's outline along
+//! that axis (rotating calipers). A minimal box always has two adjacent
+//! faces flush with hull edges (O'Rourke 1985); in technical parts it is
+//! usually flush with a hull facet, and otherwise close to such a box
+//! (Chang et al. 2011). So:
+//! 1. candidates: the in-plane solves about the largest facets' normals
+//!    and about the PCA axes, plus the PCA and world frames as they are;
+//!    a solve is skipped when a cheap lower bound (height × shadow area)
+//!    shows it cannot beat the seeds found so far;
+//! 2. the best two seeds are refined by coordinate descent on rotations:
+//!    the exact in-plane solve about each of the box's own axes in turn,
+//!    which moves the other two axes to their best place; the reference
+//!    adds a pattern search over small rotations (SO(3)) in between.
+//!
+//! Every choice here is deterministic: candidate order, tie breaks and the
+//! reference's random rotations (a fixed-seed generator) depend on nothing
+//! but the input.
+
+use glam::{DQuat, DVec2, DVec3};
+
+use super::bounds::jacobi_eigen;
+use super::hull::{convex_hull_2d_into, Dim, Hull};
+
+/// Three orthonormal axes.
+pub type Frame = [DVec3; 3];
+
+pub const WORLD: Frame = [DVec3::X, DVec3::Y, DVec3::Z];
+
+/// Facets whose normals are this close (cosine) are one flat face; CAD
+/// faces tessellate into many coplanar triangles that should count once.
+const FACET_COS: f64 = 1.0 - 1e-8;
+
+/// Hulls with at most this many vertices are projected whole for an
+/// in-plane solve instead of through their outline.
+const SMALL_HULL: usize = 48;
+
+/// Below this, a relative improvement is rounding, not progress.
+const IMPROVES: f64 = 1.0 - 1e-12;
+
+/// Settings of the search; the default method and the reference differ
+/// only in how much they try.
+#[derive(Clone, Copy, Debug)]
+pub struct Effort {
+    /// Largest facets whose normals are tried.
+    pub facets: usize,
+    /// Random rotations sampled (the reference's dense sampling).
+    pub samples: usize,
+    /// Best distinct candidates refined by local search.
+    pub refined: usize,
+    /// The local search stops when its rotation step falls below this (radians).
+    pub min_step: f64,
+    /// At most this many box evaluations per refined candidate in the
+    /// pattern search (0: none).
+    pub evaluations: usize,
+    /// The local search's first rotation step (radians).
+    pub first_step: f64,
+    /// Rounds of exact in-plane solves alternating with the pattern search.
+    pub rounds: usize,
+    /// Also solve in-plane about the world axes (a part aligned with one
+    /// of them offers that axis as a facet normal anyway).
+    pub world_solves: bool,
+    /// Measure boxes on every hull point instead of walking the hull's
+    /// vertex graph (exact on any mesh, and slow).
+    pub brute_force: bool,
+}
+
+impl Effort {
+    /// What `Obb::fit` uses. Chosen on the benchmark: eight facets, the
+    /// PCA axes and three rounds of in-plane solves on two seeds reach a
+    /// mean ratio of 1.0000 against the reference; more facets or the
+    /// pattern search cost time and bought nothing measurable.
+    pub const DEFAULT: Self = Self {
+        facets: 8,
+        samples: 0,
+        refined: 2,
+        min_step: 1e-6,
+        evaluations: 0,
+        brute_force: false,
+        first_step: 0.05,
+        rounds: 3,
+        world_solves: false,
+    };
+
+    /// Dense sampling of rotations, every facet up to 2000, and long local
+    /// searches from many seeds, all measured on every hull point.
+    pub const REFERENCE: Self = Self {
+        facets: 2000,
+        samples: 10_000,
+        refined: 32,
+        min_step: 1e-9,
+        evaluations: 20_000,
+        brute_force: true,
+        first_step: 0.05,
+        rounds: 20,
+        world_solves: true,
+    };
+}
+
+/// Axes of the box found by the hull-based search with the given effort.
+pub fn search(hull: &Hull, effort: &Effort) -> Frame {
+    if let Some(f) = degenerate_frame(hull) {
+        return f;
+    }
+    let facets = facets(hull);
+    let mut ctx = Context::new(hull, effort.brute_force, &facets);
+    let pca = pca_frame(hull);
+    let mut candidates: Vec<(f64, Frame)> = vec![(ctx.volume(&WORLD), WORLD), (ctx.volume(&pca), pca)];
+    // Axes to solve in-plane about: the largest facets' normals first (a
+    // minimal box is usually flush with one), then the PCA axes, which catch
+    // curved, thin parts (a bent sheet's smallest principal axis is close to
+    // its best normal) that have no large facet to offer.
+    let mut axes: Vec<DVec3> = Vec::new();
+    for &(n, _) in &facets {
+        if axes.len() >= effort.facets {
+            break;
+        }
+        if axes.iter().all(|c| c.dot(n).abs() <= 1.0 - 1e-9) {
+            axes.push(n);
+        }
+    }
+    axes.extend(pca);
+    if effort.world_solves {
+        axes.extend(WORLD);
+    }
+    // Only the seeds need exact volumes: a solve whose lower bound cannot
+    // beat the seeds found so far is skipped.
+    let seeds_wanted = effort.refined.max(1);
+    let mut kept: Vec<f64> = candidates.iter().map(|c| c.0).collect();
+    kept.sort_by(f64::total_cmp);
+    for n in axes {
+        let bound = kept.get(seeds_wanted - 1).copied().unwrap_or(f64::INFINITY);
+        if let Some(c) = ctx.best_in_plane(n, bound) {
+            let at = kept.partition_point(|&v| v <= c.0);
+            kept.insert(at, c.0);
+            candidates.push(c);
+        }
+    }
+    let mut rng = SplitMix64(0x5EED_0BB5);
+    for _ in 0..effort.samples {
+        if let Some(q) = rng.rotation() {
+            let f = [q * DVec3::X, q * DVec3::Y, q * DVec3::Z];
+            candidates.push((ctx.volume(&f), f));
+        }
+    }
+    // Stable: equal volumes keep candidate order, so ties break the same
+    // way on every run.
+    candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut seeds: Vec<(f64, Frame)> = Vec::new();
+    for c in candidates {
+        if seeds.len() >= seeds_wanted {
+            break;
+        }
+        if !c.0.is_finite() || seeds.iter().any(|s| same_frame(&s.1, &c.1)) {
+            continue;
+        }
+        seeds.push(c);
+    }
+    let mut best = (f64::INFINITY, WORLD);
+    for (v, f) in seeds {
+        let (_, g) = ctx.refine(f, v, effort);
+        // Seeds are compared on every hull point: a walk that stalled on a
+        // slightly non-convex hull must not decide the winner.
+        let v = box_volume(&hull.points, &g);
+        if v < best.0 * IMPROVES {
+            best = (v, g);
+        }
+    }
+    best.1
+}
+
+/// Axes for point sets that span less than 3D, where the answer is exact:
+/// world axes for a point, the line's direction, or the polygon's normal
+/// with its minimum-area rectangle.
+pub fn degenerate_frame(hull: &Hull) -> Option<Frame> {
+    match hull.dim {
+        Dim::Empty | Dim::Point => Some(WORLD),
+        Dim::Segment => Some(frame_from_direction(hull.points[1] - hull.points[0])),
+        Dim::Polygon { normal } => {
+            let (b1, b2) = normal.any_orthonormal_pair();
+            let flat: Vec<DVec2> = hull.points.iter().map(|&p| DVec2::new(p.dot(b1), p.dot(b2))).collect();
+            let (u2, _) = min_area_rect(&flat);
+            let u = b1 * u2.x + b2 * u2.y;
+            Some([normal, u, normal.cross(u)])
+        }
+        Dim::Solid => None,
+    }
+}
+
+/// A frame whose first axis is `d`, completed deterministically; world axes
+/// when `d` has no direction.
+pub fn frame_from_direction(d: DVec3) -> Frame {
+    // Scaled first, so that tiny and huge vectors do not under- or
+    // overflow in the length.
+    let d = (d / d.abs().max_element()).normalize_or_zero();
+    if d == DVec3::ZERO || !d.is_finite() {
+        return WORLD;
+    }
+    // The world axis least aligned with d gives a well-conditioned cross.
+    let a = d.abs();
+    let helper = if a.x <= a.y && a.x <= a.z {
+        DVec3::X
+    } else if a.y <= a.z {
+        DVec3::Y
+    } else {
+        DVec3::Z
+    };
+    let u = d.cross(helper).normalize();
+    [d, u, d.cross(u)]
+}
+
+/// Principal axes of the hull's surface (area-weighted, as Gottschalk et
+/// al. 1996 do), which unlike the vertices' covariance does not depend on
+/// how densely each part of the surface is tessellated.
+pub fn pca_frame(hull: &Hull) -> Frame {
+    if let Dim::Empty | Dim::Point | Dim::Segment = hull.dim {
+        return degenerate_frame(hull).unwrap_or(WORLD);
+    }
+    // Moments about a point on the hull keep the sums well-conditioned far
+    // from the origin.
+    let o = hull.points[0];
+    let mut area = 0.0;
+    let mut first = DVec3::ZERO;
+    let mut second = [[0.0f64; 3]; 3];
+    for t in &hull.triangles {
+        let [a, b, c] = t.map(|i| hull.points[i as usize] - o);
+        let w = (b - a).cross(c - a).length() * 0.5;
+        let m = (a + b + c) / 3.0;
+        area += w;
+        first += m * w;
+        for i in 0..3 {
+            for j in 0..3 {
+                second[i][j] += w / 12.0 * (9.0 * m[i] * m[j] + a[i] * a[j] + b[i] * b[j] + c[i] * c[j]);
+            }
+        }
+    }
+    if area.is_nan() || area <= 0.0 {
+        return WORLD;
+    }
+    let mean = first / area;
+    let mut cov = [[0.0f64; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            cov[i][j] = second[i][j] / area - mean[i] * mean[j];
+        }
+    }
+    frame_from_covariance(cov)
+}
+
+/// Eigenvectors of a covariance matrix as an orthonormal frame.
+pub fn frame_from_covariance(cov: [[f64; 3]; 3]) -> Frame {
+    if !cov.iter().flatten().all(|x| x.is_finite()) {
+        return WORLD;
+    }
+    let (vecs, _) = jacobi_eigen(cov);
+    let x = vecs.x_axis.normalize_or(DVec3::X);
+    let y = (vecs.y_axis - x * x.dot(vecs.y_axis)).normalize_or(frame_from_direction(x)[1]);
+    [x, y, x.cross(y)]
+}
+
+/// The hull's flat faces (coplanar triangles merged), largest first: unit
+/// normal and area.
+pub fn facets(hull: &Hull) -> Vec<(DVec3, f64)> {
+    let n = hull.triangles.len();
+    if hull.dim != Dim::Solid {
+        return Vec::new();
+    }
+    let mut done = vec![false; n];
+    let mut out = Vec::new();
+    let mut stack = Vec::new();
+    for t in 0..n {
+        if done[t] {
+            continue;
+        }
+        let seed = hull.normals[t];
+        let (mut sum, mut area) = (DVec3::ZERO, 0.0);
+        done[t] = true;
+        stack.push(t);
+        while let Some(f) = stack.pop() {
+            let a = hull.triangle_area(f);
+            sum += hull.normals[f] * a;
+            area += a;
+            for &g in &hull.neighbours[f] {
+                let g = g as usize;
+                if !done[g] && hull.normals[g].dot(seed) >= FACET_COS {
+                    done[g] = true;
+                    stack.push(g);
+                }
+            }
+        }
+        let normal = sum.normalize_or(seed);
+        if normal != DVec3::ZERO {
+            out.push((normal, area));
+        }
+    }
+    out.sort_by(|a, b| b.1.total_cmp(&a.1));
+    out
+}
+
+/// Whether two frames describe the same box orientation (up to the order
+/// and signs of their axes), within about a tenth of a degree.
+fn same_frame(a: &Frame, b: &Frame) -> bool {
+    a.iter().all(|x| b.iter().any(|y| x.dot(*y).abs() > 1.0 - 1e-6))
+}
+
+/// The minimum-area rectangle around a convex, counter-clockwise polygon:
+/// the unit direction of one side and the area. One side of a minimal
+/// rectangle is flush with a polygon edge (Freeman and Shapira 1975), so
+/// rotating calipers over the edges find it in linear time.
+pub fn min_area_rect(poly: &[DVec2]) -> (DVec2, f64) {
+    let m = poly.len();
+    if m < 3 {
+        let d = if m == 2 { poly[1] - poly[0] } else { DVec2::X };
+        return (d.normalize_or(DVec2::X), 0.0);
+    }
+    let next = |k: usize| (k + 1) % m;
+    let (mut r, mut t, mut l) = (0usize, 0usize, 0usize);
+    let mut best = (DVec2::X, f64::INFINITY);
+    for i in 0..m {
+        let e = poly[next(i)] - poly[i];
+        let Some(u) = e.try_normalize() else { continue };
+        let v = u.perp();
+        if best.1.is_infinite() {
+            // First usable edge: place the calipers by a full scan.
+            let by = |w: DVec2| {
+                (0..m)
+                    .max_by(|&a, &b| poly[a].dot(w).total_cmp(&poly[b].dot(w)))
+                    .unwrap_or(0)
+            };
+            (r, t, l) = (by(u), by(v), by(-u));
+        } else {
+            // Each caliper only ever moves forward as the edges turn.
+            for _ in 0..m {
+                if (poly[next(r)] - poly[r]).dot(u) > 0.0 {
+                    r = next(r);
+                } else {
+                    break;
+                }
+            }
+            for _ in 0..m {
+                if (poly[next(t)] - poly[t]).dot(v) > 0.0 {
+                    t = next(t);
+                } else {
+                    break;
+                }
+            }
+            for _ in 0..m {
+                if (poly[next(l)] - poly[l]).dot(u) < 0.0 {
+                    l = next(l);
+                } else {
+                    break;
+                }
+            }
+        }
+        let area = (poly[r] - poly[l]).dot(u) * (poly[t] - poly[i]).dot(v);
+        if area < best.1 {
+            best = (u, area);
+        }
+    }
+    if best.1.is_infinite() {
+        return (DVec2::X, 0.0);
+    }
+    // Measured again over every vertex, so that a caliper stopped early by
+    // rounding cannot report a rectangle smaller than the polygon.
+    let u = best.0;
+    let v = u.perp();
+    let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
+    for p in poly {
+        let c = DVec2::new(p.dot(u), p.dot(v));
+        lo = lo.min(c);
+        hi = hi.max(c);
+    }
+    let s = hi - lo;
+    (u, s.x * s.y)
+}
+
+/// Volume of the box with the given axes around the points.
+pub fn box_volume(points: &[DVec3], f: &Frame) -> f64 {
+    if points.is_empty() {
+        return 0.0;
+    }
+    let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+    for p in points {
+        let c = DVec3::new(p.dot(f[0]), p.dot(f[1]), p.dot(f[2]));
+        lo = lo.min(c);
+        hi = hi.max(c);
+    }
+    let s = hi - lo;
+    s.x * s.y * s.z
+}
+
+/// A seeded generator (splitmix64): fixed sequences on every platform.
+pub struct SplitMix64(pub u64);
+
+impl SplitMix64 {
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in [0, 1).
+    pub fn unit(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// A uniformly distributed rotation (Shoemake 1992).
+    pub fn rotation(&mut self) -> Option<DQuat> {
+        let (u1, u2, u3) = (self.unit(), self.unit(), self.unit());
+        let (a, b) = ((1.0 - u1).sqrt(), u1.sqrt());
+        let (t2, t3) = (std::f64::consts::TAU * u2, std::f64::consts::TAU * u3);
+        let q = DQuat::from_xyzw(a * t2.sin(), a * t2.cos(), b * t3.sin(), b * t3.cos());
+        q.is_finite().then(|| q.normalize())
+    }
+}
+
+/// What one search needs on a solid hull: scratch space for in-plane
+/// solves, and the vertex graph for fast box measurement.
+struct Context<'h> {
+    hull: &'h Hull,
+    /// Each facet's normal times its area.
+    facet_areas: Vec<DVec3>,
+    brute_force: bool,
+    offsets: Vec<u32>,
+    targets: Vec<u32>,
+    /// The extreme vertex last found along +axis and −axis of each slot.
+    cache: [u32; 6],
+    side: Vec<f64>,
+    mark: Vec<u32>,
+    stamp: u32,
+    flat: Vec<DVec2>,
+    walk_mark: Vec<u32>,
+    walk_stamp: u32,
+    queue: Vec<u32>,
+    order: Vec<u32>,
+    poly_idx: Vec<u32>,
+    poly: Vec<DVec2>,
+    solved: Vec<DVec3>,
+}
+
+impl<'h> Context<'h> {
+    fn new(hull: &'h Hull, brute_force: bool, facets: &[(DVec3, f64)]) -> Self {
+        // Small hulls are measured point by point, which beats walking them.
+        let brute_force = brute_force || hull.points.len() <= SMALL_HULL;
+        let (offsets, targets) = if brute_force {
+            (Vec::new(), Vec::new())
+        } else {
+            hull.vertex_graph()
+        };
+        Self {
+            hull,
+            facet_areas: facets.iter().map(|&(n, a)| n * a).collect(),
+            brute_force,
+            offsets,
+            targets,
+            cache: [0; 6],
+            side: vec![0.0; hull.triangles.len()],
+            mark: vec![0; hull.points.len()],
+            stamp: 0,
+            flat: Vec::new(),
+            walk_mark: vec![0; hull.points.len()],
+            walk_stamp: 0,
+            queue: Vec::new(),
+            order: Vec::new(),
+            poly_idx: Vec::new(),
+            poly: Vec::new(),
+            solved: Vec::new(),
+        }
+    }
+
+    /// The vertex furthest along `w`, by steepest ascent on the hull's
+    /// vertex graph from `start`. On a convex polytope a vertex with no
+    /// better neighbour is the maximum, except on a plateau: a hull vertex
+    /// inside a flat face has only equal neighbours along the face's normal.
+    /// So where the ascent stalls, the plateau (values within the hull's
+    /// tolerance) is searched for a way up.
+    fn extreme(&mut self, w: DVec3, start: u32) -> (u32, f64) {
+        let pts = &self.hull.points;
+        let tol = self.hull.tolerance;
+        let (mut v, mut best) = (start, w.dot(pts[start as usize]));
+        loop {
+            let mut step = v;
+            for &u in &self.targets[self.offsets[v as usize] as usize..self.offsets[v as usize + 1] as usize] {
+                let d = w.dot(pts[u as usize]);
+                if d > best {
+                    (step, best) = (u, d);
+                }
+            }
+            if step != v {
+                v = step;
+                continue;
+            }
+            self.walk_stamp += 1;
+            let stamp = self.walk_stamp;
+            self.walk_mark[v as usize] = stamp;
+            self.queue.clear();
+            self.queue.push(v);
+            let mut exit = None;
+            'plateau: while let Some(x) = self.queue.pop() {
+                for &u in &self.targets[self.offsets[x as usize] as usize..self.offsets[x as usize + 1] as usize] {
+                    if self.walk_mark[u as usize] == stamp {
+                        continue;
+                    }
+                    self.walk_mark[u as usize] = stamp;
+                    let d = w.dot(pts[u as usize]);
+                    if d > best {
+                        exit = Some((u, d));
+                        break 'plateau;
+                    }
+                    if d >= best - tol {
+                        self.queue.push(u);
+                    }
+                }
+            }
+            match exit {
+                Some((u, d)) => (v, best) = (u, d),
+                None => return (v, best),
+            }
+        }
+    }
+
+    fn volume(&mut self, f: &Frame) -> f64 {
+        if self.brute_force {
+            return box_volume(&self.hull.points, f);
+        }
+        let mut v = 1.0;
+        for (k, &a) in f.iter().enumerate() {
+            let (i, hi) = self.extreme(a, self.cache[2 * k]);
+            let (j, lo) = self.extreme(-a, self.cache[2 * k + 1]);
+            self.cache[2 * k] = i;
+            self.cache[2 * k + 1] = j;
+            v *= hi + lo;
+        }
+        v
+    }
+
+    /// The smallest box with one axis along `n`: the exact minimum-area
+    /// rectangle of the hull's outline seen along `n`.
+    /// The extent of the hull along `n`.
+    fn height(&mut self, n: DVec3) -> f64 {
+        if self.brute_force {
+            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+            for p in &self.hull.points {
+                let d = p.dot(n);
+                lo = lo.min(d);
+                hi = hi.max(d);
+            }
+            return hi - lo;
+        }
+        let (i, hi) = self.extreme(n, self.cache[0]);
+        let (j, lo) = self.extreme(-n, self.cache[1]);
+        (self.cache[0], self.cache[1]) = (i, j);
+        hi + lo
+    }
+
+    /// The smallest box with one axis along `n`, or `None` when `n` was
+    /// solved before or when no such box can be smaller than `bound`: the
+    /// box's volume is at least the hull's height along `n` times the area
+    /// of its shadow along `n` (half the sum of |facet area · n|), which
+    /// costs one pass over the facets instead of an outline and a sort.
+    fn best_in_plane(&mut self, n: DVec3, bound: f64) -> Option<(f64, Frame)> {
+        let n = n.try_normalize()?;
+        // An axis solved before gives the same box again, and one ruled out
+        // stays ruled out: bounds only fall as the search goes on.
+        if self.solved.iter().any(|s| s.dot(n).abs() > 1.0 - 1e-12) {
+            return None;
+        }
+        self.solved.push(n);
+        let height = self.height(n);
+        if bound.is_finite() {
+            let shadow = 0.5 * self.facet_areas.iter().map(|a| a.dot(n).abs()).sum::<f64>();
+            if height * shadow >= bound * IMPROVES {
+                return None;
+            }
+        }
+        let h = self.hull;
+        let (b1, b2) = n.any_orthonormal_pair();
+        self.flat.clear();
+        if h.points.len() <= SMALL_HULL {
+            // Few points: projecting them all is cheaper than finding the outline.
+            self.flat
+                .extend(h.points.iter().map(|p| DVec2::new(p.dot(b1), p.dot(b2))));
+            return self.finish_in_plane(n, b1, b2, height);
+        }
+        self.stamp += 1;
+        let stamp = self.stamp;
+        for (s, normal) in self.side.iter_mut().zip(&h.normals) {
+            *s = normal.dot(n);
+        }
+        // The outline's vertices lie on edges between faces turned towards
+        // and away from n, or on faces edge-on to n.
+        for (t, tri) in h.triangles.iter().enumerate() {
+            let st = self.side[t];
+            if st.abs() <= 1e-12 {
+                for &v in tri {
+                    self.mark[v as usize] = stamp;
+                }
+                continue;
+            }
+            for k in 0..3 {
+                let g = h.neighbours[t][k] as usize;
+                if g > t && (st > 0.0) != (self.side[g] > 0.0) {
+                    self.mark[tri[k] as usize] = stamp;
+                    self.mark[tri[(k + 1) % 3] as usize] = stamp;
+                }
+            }
+        }
+        for (p, &m) in h.points.iter().zip(&self.mark) {
+            if m == stamp {
+                self.flat.push(DVec2::new(p.dot(b1), p.dot(b2)));
+            }
+        }
+        self.finish_in_plane(n, b1, b2, height)
+    }
+
+    /// The minimum-area rectangle of the points in `self.flat` (coordinates
+    /// on `b1`, `b2`) as a box with height `height` along `n`.
+    fn finish_in_plane(&mut self, n: DVec3, b1: DVec3, b2: DVec3, height: f64) -> Option<(f64, Frame)> {
+        convex_hull_2d_into(&self.flat, &mut self.order, &mut self.poly_idx);
+        self.poly.clear();
+        self.poly.extend(self.poly_idx.iter().map(|&i| self.flat[i as usize]));
+        let (u2, area) = min_area_rect(&self.poly);
+        let u = b1 * u2.x + b2 * u2.y;
+        let f = [n, u, n.cross(u)];
+        let v = area * height;
+        v.is_finite().then_some((v, f))
+    }
+
+    /// Local search on rotations from `f`: pattern search over small
+    /// rotations about the box axes and their diagonals, step halving, then
+    /// the exact in-plane solve about each axis; repeated while either helps.
+    fn refine(&mut self, mut f: Frame, mut vol: f64, effort: &Effort) -> (f64, Frame) {
+        let mut evaluations = 0usize;
+        let mut step = effort.first_step;
+        for _ in 0..effort.rounds {
+            let before = vol;
+            // Exact coordinate descent: the best rotation about each axis.
+            for k in 0..3 {
+                if let Some((v, g)) = self.best_in_plane(f[k], vol) {
+                    if v < vol * IMPROVES {
+                        (f, vol) = (g, v);
+                    }
+                }
+            }
+            // Then small rotations about the axes and their diagonals, which
+            // can move all three axes at once.
+            while step >= effort.min_step && evaluations < effort.evaluations {
+                let s = std::f64::consts::FRAC_1_SQRT_2;
+                let dirs = [
+                    f[0],
+                    f[1],
+                    f[2],
+                    (f[0] + f[1]) * s,
+                    (f[0] - f[1]) * s,
+                    (f[0] + f[2]) * s,
+                    (f[0] - f[2]) * s,
+                    (f[1] + f[2]) * s,
+                    (f[1] - f[2]) * s,
+                ];
+                let mut moved = false;
+                'trial: for d in dirs {
+                    for sign in [1.0, -1.0] {
+                        let q = DQuat::from_axis_angle(d, sign * step);
+                        let g = orthonormalise(f.map(|a| q * a));
+                        let v = self.volume(&g);
+                        evaluations += 1;
+                        if v < vol * IMPROVES {
+                            (f, vol) = (g, v);
+                            moved = true;
+                            break 'trial;
+                        }
+                    }
+                }
+                if !moved {
+                    step *= 0.5;
+                }
+            }
+            if vol >= before * IMPROVES {
+                break;
+            }
+            // Resume finer: the solves have moved near an optimum.
+            step = (step * 8.0).min(effort.first_step * 0.25);
+        }
+        (vol, f)
+    }
+}
+
+/// Gram–Schmidt, so that rounding in repeated rotations cannot accumulate.
+fn orthonormalise(f: Frame) -> Frame {
+    let x = f[0].normalize_or(DVec3::X);
+    let y = (f[1] - x * x.dot(f[1])).normalize_or(frame_from_direction(x)[1]);
+    [x, y, x.cross(y)]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn square(n: usize) -> Vec<DVec2> {
+        (0..n)
+            .map(|k| DVec2::from_angle(std::f64::consts::TAU * k as f64 / n as f64 + 0.3))
+            .collect()
+    }
+
+    #[test]
+    fn calipers_find_the_rotated_rectangle() {
+        let rot = DVec2::from_angle(0.6);
+        let rect = [(-2.0, -1.0), (2.0, -1.0), (2.0, 1.0), (-2.0, 1.0)].map(|(x, y)| rot.rotate(DVec2::new(x, y)));
+        let (u, area) = min_area_rect(&rect);
+        assert!((area - 8.0).abs() < 1e-12, "{area}");
+        assert!(u.dot(rot).abs() > 1.0 - 1e-12 || u.dot(rot.perp()).abs() > 1.0 - 1e-12);
+        // A regular polygon: the square around a 4-gon is itself.
+        let (_, a) = min_area_rect(&square(4));
+        assert!((a - 2.0).abs() < 1e-12, "{a}");
+        // A regular 64-gon's rectangle is between the inscribed and the
+        // circumscribed circle's squares.
+        let (_, a) = min_area_rect(&square(64));
+        let c = (std::f64::consts::PI / 64.0).cos();
+        assert!(a >= 4.0 * c * c - 1e-12 && a <= 4.0 + 1e-12, "{a}");
+        assert_eq!(min_area_rect(&[]).1, 0.0);
+        assert_eq!(min_area_rect(&[DVec2::ONE, DVec2::new(1.0, 3.0)]), (DVec2::Y, 0.0));
+    }
+
+    #[test]
+    fn surface_pca_ignores_vertex_density() {
+        // A 4×2×1 box whose +X face carries a dense grid of extra vertices:
+        // vertex PCA tilts towards them, surface PCA does not care.
+        let mut pts = Vec::new();
+        for i in 0..8 {
+            pts.push(DVec3::new(
+                if i & 1 == 0 { -2.0 } else { 2.0 },
+                if i & 2 == 0 { -1.0 } else { 1.0 },
+                if i & 4 == 0 { -0.5 } else { 0.5 },
+            ));
+        }
+        for i in 0..=20 {
+            for j in 0..=20 {
+                pts.push(DVec3::new(2.0, -1.0 + i as f64 * 0.1, -0.5 + j as f64 * 0.05));
+            }
+        }
+        let f = pca_frame(&Hull::new(&pts));
+        assert!(f.iter().all(|a| a.abs().max_element() > 1.0 - 1e-9), "{f:?}");
+    }
+
+    #[test]
+    fn frames_are_orthonormal_for_any_direction() {
+        for d in [
+            DVec3::X,
+            DVec3::NEG_Z,
+            DVec3::new(1.0, 1.0, 1.0),
+            DVec3::new(0.0, 3e-200, 0.0),
+        ] {
+            let f = frame_from_direction(d);
+            assert!((f[0].cross(f[1]).dot(f[2]) - 1.0).abs() < 1e-12, "{d} {f:?}");
+            assert!(
+                f[0].dot((d / d.abs().max_element()).normalize()) > 1.0 - 1e-12,
+                "{d} {f:?}"
+            );
+        }
+        assert_eq!(frame_from_direction(DVec3::ZERO), WORLD);
+        assert_eq!(frame_from_direction(DVec3::NAN), WORLD);
+    }
+
+    #[test]
+    fn rotations_are_uniform_enough_and_fixed() {
+        let mut a = SplitMix64(1);
+        let mut b = SplitMix64(1);
+        let mut mean = DVec3::ZERO;
+        for _ in 0..2000 {
+            let q = a.rotation().unwrap();
+            assert_eq!(q, b.rotation().unwrap());
+            assert!((q.length() - 1.0).abs() < 1e-12);
+            mean += q * DVec3::X;
+        }
+        assert!((mean / 2000.0).length() < 0.06, "{mean}");
+    }
+
+    #[test]
+    fn facets_merge_coplanar_triangles() {
+        let mut pts = Vec::new();
+        for i in 0..=4 {
+            for j in 0..=4 {
+                let (a, b) = (i as f64 / 4.0, j as f64 / 4.0);
+                pts.extend([DVec3::new(a, b, 0.0), DVec3::new(a, b, 1.0)]);
+            }
+        }
+        pts.extend([DVec3::new(0.5, 0.5, 2.0)]);
+        let f = facets(&Hull::new(&pts));
+        // Bottom, four sides, four roof triangles.
+        assert_eq!(f.len(), 9, "{f:?}");
+        let bottom = f.iter().find(|(n, _)| n.dot(DVec3::NEG_Z) > 1.0 - 1e-12).unwrap();
+        assert!((bottom.1 - 1.0).abs() < 1e-12, "{bottom:?}");
+        let roof = 4.0 * 0.5 * 1.25f64.sqrt();
+        assert!((f.iter().map(|x| x.1).sum::<f64>() - 5.0 - roof).abs() < 1e-12);
+        assert!(f[..5].iter().all(|x| (x.1 - 1.0).abs() < 1e-12));
+    }
+}
