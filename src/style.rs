@@ -50,6 +50,8 @@ pub enum DirectionSource {
     Oobb,
     /// The longest axis of the axis-aligned bounding box.
     Aabb,
+    /// The line through the object's two most distant vertices.
+    Diameter,
     /// An explicit world-space direction.
     Fixed(DVec3),
 }
@@ -367,15 +369,16 @@ pub fn default_projector(
     let anchor = st.anchor.unwrap_or(obj.obb.centre);
     let mut d = match st.direction.unwrap_or(DirectionSource::Oobb) {
         DirectionSource::Oobb => obj.obb.longest_axis(),
-        DirectionSource::Aabb => {
-            let s = obj.aabb.size();
-            if s.x >= s.y && s.x >= s.z {
-                DVec3::X
-            } else if s.y >= s.z {
-                DVec3::Y
-            } else {
-                DVec3::Z
-            }
+        // Within 1%, X before Y before Z, as for oriented boxes.
+        DirectionSource::Aabb => crate::math::bounds::longest_world_axis(obj.aabb.size()),
+        DirectionSource::Diameter => {
+            let points: Vec<DVec3> = scene.object_points(obj).collect();
+            // The pair's order is arbitrary; the sign follows the same rule
+            // as box axes. A single point has no diameter: its box's axis.
+            crate::math::bounds::diameter(&points)
+                .and_then(|(a, b)| (b - a).try_normalize())
+                .map(crate::math::bounds::canonical_sign)
+                .unwrap_or(obj.obb.longest_axis())
         }
         DirectionSource::Fixed(d) => crate::math::projector::unit_direction(d)?,
     };
@@ -445,6 +448,7 @@ impl Reader<'_> {
                 s.direction = Some(match d.v {
                     Value::String(k) if k == "oobb" => DirectionSource::Oobb,
                     Value::String(k) if k == "aabb" => DirectionSource::Aabb,
+                    Value::String(k) if k == "diameter" => DirectionSource::Diameter,
                     Value::Array(_) => {
                         let a = d.numbers(self, 3)?;
                         let v = DVec3::from_slice(&a);
@@ -453,7 +457,7 @@ impl Reader<'_> {
                         }
                         DirectionSource::Fixed(v)
                     }
-                    _ => return Err(self.err(&d.path, "expected \"oobb\", \"aabb\" or [x, y, z]")),
+                    _ => return Err(self.err(&d.path, "expected \"oobb\", \"aabb\", \"diameter\" or [x, y, z]")),
                 });
             }
             if let Some(b) = p.get("symmetric") {
@@ -693,6 +697,42 @@ mod tests {
         .unwrap_err();
         assert_eq!(e.path, "defaults.transfer.image");
         std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn direction_sources_give_their_axes() {
+        use crate::scene::builder::{Primitive, SceneBuilder};
+        // A lopsided tetrahedron whose longest box axis, longest world axis
+        // and diameter all differ; a copy far towards −X moves the scene
+        // centre away from it.
+        let pts = [(0.0, 0.0, 0.0), (1.0, 5.0, 0.0), (2.0, 1.0, 0.5), (-1.0, 2.0, 0.3)].map(DVec3::from);
+        let prim = |shift: DVec3| Primitive {
+            positions: pts.iter().map(|&p| p + shift).collect(),
+            normals: None,
+            indices: vec![0, 1, 2, 0, 2, 3, 0, 3, 1, 1, 3, 2],
+            source_vertices: 4,
+        };
+        let mut b = SceneBuilder::new("t");
+        b.add_object("a", None, vec![prim(DVec3::ZERO)]);
+        b.add_object("b", None, vec![prim(DVec3::new(-50.0, 0.0, 0.0))]);
+        let scene = b.build();
+        let dir = |d: Value, symmetric: bool| {
+            let st = parse(json!({"defaults": {"projector": {"direction": d, "symmetric": symmetric}}})).unwrap();
+            st.resolve(&scene).unwrap().features[0].projector.direction
+        };
+        let obj = &scene.objects[0];
+        assert!((dir(json!("oobb"), false) - obj.obb.longest_axis()).length() < 1e-12);
+        assert_eq!(dir(json!("aabb"), false), DVec3::Y);
+        let diameter = (DVec3::new(1.0, 5.0, 0.0) - DVec3::ZERO).normalize();
+        assert!((dir(json!("diameter"), false) - diameter).length() < 1e-6);
+        // Symmetric: away from the scene centre, which lies towards −X.
+        for d in [json!("oobb"), json!("aabb"), json!("diameter"), json!([-1, 0, 0])] {
+            let v = dir(d.clone(), true);
+            assert!(v.dot(obj.obb.centre - scene.aabb.centre()) >= 0.0, "{d} {v}");
+        }
+        let e = parse(json!({"defaults": {"projector": {"direction": "sphere"}}})).unwrap_err();
+        assert_eq!(e.path, "defaults.projector.direction");
+        assert!(e.message.contains("\"diameter\""), "{}", e.message);
     }
 
     #[test]
