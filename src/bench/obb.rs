@@ -14,7 +14,7 @@ use anyhow::Result;
 use glam::{DAffine3, DQuat, DVec3};
 use serde_json::{json, Value};
 
-use crate::math::bounds::{Obb, ObbMethod};
+use crate::math::bounds::{diameter, longest_world_axis, Aabb, Obb, ObbMethod, EXTENT_TIE};
 use crate::math::obb_search::SplitMix64;
 use crate::scene::shapes;
 
@@ -268,10 +268,6 @@ pub fn run(args: &Args) -> Result<()> {
     if let Some(only) = &args.only {
         groups.retain(|g| g.name.contains(only.as_str()));
     }
-    let all = Group {
-        name: "all".into(),
-        items: Vec::new(),
-    };
     let mut rows = Vec::new();
     for g in &groups {
         let (figures, ref_ms) = measure_group(g, args.repeat);
@@ -292,10 +288,11 @@ pub fn run(args: &Args) -> Result<()> {
                 reference_ms_per_100k: *r,
             })
             .chain(std::iter::once(Row {
-                group: all.name.clone(),
+                group: "all".into(),
                 ..pooled
             }))
             .collect(),
+        directions: groups.iter().map(|g| (g.name.clone(), direction_counts(g))).collect(),
     };
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report.to_json())?);
@@ -303,6 +300,38 @@ pub fn run(args: &Args) -> Result<()> {
         print!("{}", report.table());
     }
     Ok(())
+}
+
+/// How the direction sources compare on a group: objects whose longest
+/// box extent ties with the next within 1% (the tie rule picks the axis),
+/// and objects whose longest-AABB-axis and diameter directions differ from
+/// the longest OOBB axis by more than 1° (as lines, sign aside).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct DirectionCounts {
+    pub objects: usize,
+    pub ties: usize,
+    pub aabb_differs: usize,
+    pub diameter_differs: usize,
+}
+
+pub fn direction_counts(g: &Group) -> DirectionCounts {
+    let apart = |a: DVec3, b: DVec3| a.dot(b).abs() < 1f64.to_radians().cos();
+    let mut c = DirectionCounts {
+        objects: g.items.len(),
+        ..Default::default()
+    };
+    for i in &g.items {
+        let obb = Obb::fit(&i.points);
+        let d = obb.longest_axis();
+        let aabb = longest_world_axis(Aabb::from_points(&i.points).size());
+        let diameter = diameter(&i.points)
+            .and_then(|(a, b)| (b - a).try_normalize())
+            .unwrap_or(d);
+        c.ties += usize::from(obb.half_extents.y >= obb.half_extents.x * (1.0 - EXTENT_TIE));
+        c.aabb_differs += usize::from(apart(d, aabb));
+        c.diameter_differs += usize::from(apart(d, diameter));
+    }
+    c
 }
 
 /// One group's line of the report.
@@ -318,6 +347,7 @@ pub struct Row {
 pub struct Report {
     pub notes: Vec<String>,
     pub rows: Vec<Row>,
+    pub directions: Vec<(String, DirectionCounts)>,
 }
 
 /// Pools groups: means weighted by object count, worst over all, times
@@ -397,6 +427,18 @@ impl Report {
                 s += &format!("\n{}\n", goal_line(f));
             }
         }
+        s += "\ndirection sources: objects whose longest box extent ties within 1%, and whose\n";
+        s += "aabb / diameter direction is more than 1 degree off the oobb one\n\n";
+        s += &format!(
+            "{:<22} {:>7} {:>10} {:>13} {:>17}\n",
+            "group", "objects", "1% ties", "aabb differs", "diameter differs"
+        );
+        for (g, c) in &self.directions {
+            s += &format!(
+                "{:<22} {:>7} {:>10} {:>13} {:>17}\n",
+                g, c.objects, c.ties, c.aabb_differs, c.diameter_differs
+            );
+        }
         s
     }
 
@@ -434,7 +476,20 @@ impl Report {
                     "met": meets_goal(f),
                 })
             });
-        json!({ "notes": self.notes, "groups": rows, "goal": goal })
+        let directions: Vec<Value> = self
+            .directions
+            .iter()
+            .map(|(g, c)| {
+                json!({
+                    "group": g,
+                    "objects": c.objects,
+                    "ties": c.ties,
+                    "aabb_differs": c.aabb_differs,
+                    "diameter_differs": c.diameter_differs,
+                })
+            })
+            .collect();
+        json!({ "notes": self.notes, "groups": rows, "goal": goal, "directions": directions })
     }
 }
 
@@ -479,6 +534,23 @@ mod tests {
     fn summaries_name_the_worst() {
         assert_eq!(summarise(&[1.0, 1.5, 1.2]), (3.7 / 3.0, 1.5, 1));
         assert!(summarise(&[]).0.is_nan());
+    }
+
+    #[test]
+    fn direction_counts_see_ties_and_differences() {
+        // A square plate lying diagonally in the XY plane: its two long
+        // extents tie, the world axes are 45° off, and so is the diagonal.
+        let rot = DQuat::from_rotation_z(std::f64::consts::FRAC_PI_4);
+        let plate = shapes::cuboid(DVec3::new(2.0, 2.0, 0.1));
+        let g = Group {
+            name: "t".into(),
+            items: vec![Item {
+                name: "plate".into(),
+                points: plate.positions.iter().map(|&p| rot * p).collect(),
+            }],
+        };
+        let c = direction_counts(&g);
+        assert_eq!((c.objects, c.ties, c.aabb_differs), (1, 1, 1));
     }
 
     #[test]
