@@ -160,11 +160,16 @@ pub fn search(hull: &Hull, effort: &Effort) -> Frame {
         }
         seeds.push(c);
     }
-    let mut best = (f64::INFINITY, WORLD);
+    // Seeds are compared on every hull point: a walk that stalled on a
+    // slightly non-convex hull must not decide the winner. The world and PCA
+    // frames take part too, so the result is never worse than either.
+    let mut best = (box_volume(&hull.points, &WORLD), WORLD);
+    let pca_volume = box_volume(&hull.points, &pca);
+    if pca_volume < best.0 * IMPROVES {
+        best = (pca_volume, pca);
+    }
     for (v, f) in seeds {
         let (_, g) = ctx.refine(f, v, effort);
-        // Seeds are compared on every hull point: a walk that stalled on a
-        // slightly non-convex hull must not decide the winner.
         let v = box_volume(&hull.points, &g);
         if v < best.0 * IMPROVES {
             best = (v, g);
