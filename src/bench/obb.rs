@@ -84,26 +84,12 @@ pub struct Figures {
     pub ms_per_100k: f64,
 }
 
-/// What a box is compared by: volume, or surface area when the reference
-/// box is flat (its thinnest extent below 1e-6 of its longest), where every
-/// volume is zero up to rounding.
-pub fn measure(b: &Obb, flat: bool) -> f64 {
-    if flat {
-        b.area()
-    } else {
-        b.volume()
-    }
-}
-
-pub fn is_flat(reference: &Obb) -> bool {
-    reference.half_extents.z <= reference.half_extents.x * 1e-6
-}
-
 /// A method's box against the reference's: ≥ 1 unless the method found a
-/// smaller box. Empty and single-point sets compare as equal.
+/// smaller box. Volumes are compared, or surface areas when the reference
+/// box is flat ([`Obb::measure_against`]). Empty and single-point sets
+/// compare as equal.
 pub fn ratio(method: &Obb, reference: &Obb) -> f64 {
-    let flat = is_flat(reference);
-    let (m, r) = (measure(method, flat), measure(reference, flat));
+    let (m, r) = (method.measure_against(reference), reference.measure_against(reference));
     if r > 0.0 {
         m / r
     } else if m > 0.0 {
@@ -524,7 +510,6 @@ mod tests {
         };
         assert_eq!(ratio(&b(DVec3::new(2.0, 1.0, 1.0)), &b(DVec3::ONE)), 2.0);
         let flat = b(DVec3::new(1.0, 1.0, 0.0));
-        assert!(is_flat(&flat));
         assert_eq!(ratio(&b(DVec3::new(1.0, 1.0, 0.0)), &flat), 1.0);
         assert!(ratio(&b(DVec3::new(2.0, 1.0, 0.0)), &flat) > 1.4);
         assert_eq!(ratio(&b(DVec3::ZERO), &b(DVec3::ZERO)), 1.0);

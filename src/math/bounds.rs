@@ -22,6 +22,12 @@ use super::obb_search::{self, Effort, Frame, WORLD};
 /// alone, and which of them is "longest" must not hinge on that.
 pub const EXTENT_TIE: f64 = 0.01;
 
+/// The default box is the axis-aligned one when that is at most this much
+/// larger: a part modelled on world axes keeps world-aligned gradients
+/// instead of tilting them by degrees for a fraction of a percent (the
+/// engine's finned cylinders would tilt by 2.2° for 0.1%).
+pub const WORLD_SNAP: f64 = 0.01;
+
 /// Components closer than this count as equal in the axis rules, so that
 /// rounding in a fit cannot flip an exactly symmetric choice.
 const COMPONENT_TIE: f64 = 1e-9;
@@ -140,7 +146,15 @@ impl Obb {
                 pca_axes(&finite)
             }
             ObbMethod::PcaHull => obb_search::pca_frame(&Hull::new(points)),
-            ObbMethod::Search => obb_search::search(&Hull::new(points), &Effort::DEFAULT),
+            ObbMethod::Search => {
+                let found = Self::around(points, obb_search::search(&Hull::new(points), &Effort::DEFAULT));
+                let world = Self::around(points, WORLD);
+                return if world.measure_against(&found) <= found.measure_against(&found) * (1.0 + WORLD_SNAP) {
+                    world
+                } else {
+                    found
+                };
+            }
             ObbMethod::Reference => obb_search::search(&Hull::new(points), &Effort::REFERENCE),
         };
         Self::around(points, axes)
@@ -181,6 +195,17 @@ impl Obb {
 
     pub fn volume(&self) -> f64 {
         8.0 * self.half_extents.x * self.half_extents.y * self.half_extents.z
+    }
+
+    /// What compares this box with `other`'s kind: volume, or surface area
+    /// when `other` is flat (thinnest extent below 1e-6 of its longest),
+    /// where every volume is zero up to rounding.
+    pub fn measure_against(&self, other: &Obb) -> f64 {
+        if other.half_extents.z <= other.half_extents.x * 1e-6 {
+            self.area()
+        } else {
+            self.volume()
+        }
     }
 
     /// Surface area: what compares flat boxes, whose volume is zero.
@@ -594,6 +619,27 @@ mod tests {
         // Longer than wide by more than 1%: its axis.
         let cyl = crate::scene::shapes::cylinder(1.0, 2.1, 64).positions;
         assert!(Obb::fit(&cyl).axes[0].z > 1.0 - 1e-12);
+    }
+
+    #[test]
+    fn nearly_as_tight_world_boxes_win() {
+        // A 64-gon prism along Z with vertices on ±X and ±Y: the box flush
+        // with two edges is 0.24% smaller than the world box, which wins.
+        let prism = crate::scene::shapes::cylinder(1.0, 3.0, 64).positions;
+        let search = obb_search::search(&Hull::new(&prism), &Effort::DEFAULT);
+        let tilted = Obb::around(&prism, search);
+        assert!(tilted.volume() < 12.0 * 0.999, "{tilted:?}");
+        let o = Obb::fit(&prism);
+        assert_eq!(o.axes, [DVec3::Z, DVec3::X, DVec3::Y]);
+        assert!((o.volume() - 12.0).abs() < 1e-9);
+        // About Z any turn keeps a near-circle's world box within 1%, so
+        // that still snaps; tilted off Z, the world box is far larger.
+        let q = DQuat::from_rotation_z(0.5);
+        let turned: Vec<DVec3> = prism.iter().map(|&p| q * p).collect();
+        assert_eq!(Obb::fit(&turned).axes[0], DVec3::Z);
+        let q = DQuat::from_rotation_x(0.5);
+        let tilted: Vec<DVec3> = prism.iter().map(|&p| q * p).collect();
+        assert!(Obb::fit(&tilted).volume() < 12.0 * 0.999);
     }
 
     #[test]
