@@ -403,7 +403,7 @@ impl<'a> Quickhull<'a> {
         };
         let len = n.length();
         let n = if len > 0.0 && len.is_finite() {
-            n / len
+            n * (1.0 / len)
         } else {
             DVec3::ZERO
         };

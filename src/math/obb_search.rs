@@ -458,6 +458,9 @@ impl<'h> Context<'h> {
         } else {
             hull.vertex_graph()
         };
+        // Scratch for outlines and walks, which small hulls never use.
+        let big = hull.points.len() > SMALL_HULL;
+        let sized = |n: usize| if big { n } else { 0 };
         Self {
             hull,
             facet_areas: facets.iter().map(|&(n, a)| n * a).collect(),
@@ -465,11 +468,11 @@ impl<'h> Context<'h> {
             offsets,
             targets,
             cache: [0; 6],
-            side: vec![0.0; hull.triangles.len()],
-            mark: vec![0; hull.points.len()],
+            side: vec![0.0; sized(hull.triangles.len())],
+            mark: vec![0; sized(hull.points.len())],
             stamp: 0,
             flat: Vec::new(),
-            walk_mark: vec![0; hull.points.len()],
+            walk_mark: vec![0; sized(hull.points.len())],
             walk_stamp: 0,
             queue: Vec::new(),
             order: Vec::new(),
