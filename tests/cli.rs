@@ -166,3 +166,31 @@ fn info_json_has_counts_and_bounds() {
     assert!(v["per_object"][0]["obb"]["half_extents"].is_array());
     std::fs::remove_dir_all(&d).ok();
 }
+
+#[test]
+fn bench_obb_reports_json_and_fails_clearly_when_empty() {
+    let d = temp_dir("cli-bench-obb");
+    let o = projtex(&d, &["bench", "obb", "--only", "no such group"]);
+    assert_clean_failure(&o, &["nothing to measure", "no such group"]);
+    // Generated parts only (no models folder), one of each kind: quick.
+    let o = projtex(
+        &d,
+        &[
+            "bench", "obb", "--json", "--models", "missing", "--shapes", "1", "--repeat", "1",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let groups = v["groups"].as_array().unwrap();
+    assert_eq!(groups.last().unwrap()["group"], "all");
+    assert_eq!(groups.last().unwrap()["objects"], 6);
+    for g in groups {
+        for m in g["methods"].as_array().unwrap() {
+            let worst = m["worst_ratio"].as_f64().unwrap();
+            assert!(worst >= 1.0 - 1e-9 && worst.is_finite(), "{m}");
+        }
+    }
+    assert_eq!(v["goal"]["method"], "search");
+    assert_eq!(v["notes"].as_array().unwrap().len(), 4, "one note per missing model");
+    std::fs::remove_dir_all(&d).ok();
+}

@@ -181,7 +181,7 @@ pub fn models(dir: &Path, notes: &mut Vec<String>) -> Vec<Group> {
                     .to_owned();
                 groups.push(Group { name, items });
             }
-            Err(e) => notes.push(format!("skipped {}: {e:#}", path.display())),
+            Err(e) => notes.push(format!("skipped: {e}")),
         }
     }
     groups
@@ -253,6 +253,15 @@ pub fn run(args: &Args) -> Result<()> {
     groups.extend(generated(args.shapes));
     if let Some(only) = &args.only {
         groups.retain(|g| g.name.contains(only.as_str()));
+    }
+    groups.retain(|g| !g.items.is_empty());
+    if groups.is_empty() {
+        anyhow::bail!(
+            "bench obb: nothing to measure (models folder {}, --only {}, --shapes {})",
+            dir.display(),
+            args.only.as_deref().unwrap_or("(all)"),
+            args.shapes
+        );
     }
     let mut rows = Vec::new();
     for g in &groups {
