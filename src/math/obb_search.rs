@@ -574,9 +574,10 @@ impl<'h> Context<'h> {
     /// costs one pass over the facets instead of an outline and a sort.
     fn best_in_plane(&mut self, n: DVec3, bound: f64) -> Option<(f64, Frame)> {
         let n = n.try_normalize()?;
-        // An axis solved before gives the same box again, and one ruled out
-        // stays ruled out: bounds only fall as the search goes on.
-        if self.solved.iter().any(|s| s.dot(n).abs() > 1.0 - 1e-12) {
+        // An axis solved before gives the same box again (to within 1.4e-5
+        // radians, which moves a box by that fraction of its size), and one
+        // ruled out stays ruled out: bounds only fall as the search goes on.
+        if self.solved.iter().any(|s| s.dot(n).abs() > 1.0 - 1e-10) {
             return None;
         }
         self.solved.push(n);
