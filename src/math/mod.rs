@@ -6,5 +6,7 @@
 
 pub mod bounds;
 pub mod gradient;
+pub mod hull;
+pub mod obb_search;
 pub mod projector;
 pub mod stability;
