@@ -36,12 +36,12 @@ pub struct Args {
     /// Also plot error (log scale) against frame time, one label per point.
     #[arg(long)]
     pub plot: Option<PathBuf>,
-    #[arg(long, default_value_t = 640)]
+    #[arg(long, default_value_t = 640, value_parser = clap::value_parser!(u32).range(1..))]
     pub width: u32,
-    #[arg(long, default_value_t = 480)]
+    #[arg(long, default_value_t = 480, value_parser = clap::value_parser!(u32).range(1..))]
     pub height: u32,
     /// Measured frames per configuration (after two warm-up frames).
-    #[arg(long, default_value_t = 20)]
+    #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u32).range(1..))]
     pub frames: u32,
     /// Use the device whose name contains this text.
     #[arg(long)]

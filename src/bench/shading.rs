@@ -26,12 +26,12 @@ pub struct Args {
     pub json: bool,
     #[arg(long)]
     pub csv: Option<PathBuf>,
-    #[arg(long, default_value_t = 1600)]
+    #[arg(long, default_value_t = 1600, value_parser = clap::value_parser!(u32).range(1..))]
     pub width: u32,
-    #[arg(long, default_value_t = 1200)]
+    #[arg(long, default_value_t = 1200, value_parser = clap::value_parser!(u32).range(1..))]
     pub height: u32,
     /// Measured frames per configuration (after two warm-up frames).
-    #[arg(long, default_value_t = 30)]
+    #[arg(long, default_value_t = 30, value_parser = clap::value_parser!(u32).range(1..))]
     pub frames: u32,
     /// Leave out the shared real models (for a quick run).
     #[arg(long)]
