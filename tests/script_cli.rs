@@ -5,31 +5,9 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::PathBuf;
 
-use common::temp_dir;
-
-fn projtex(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_projtex"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn assert_failure(o: &Output, needles: &[&str]) {
-    let e = stderr(o);
-    assert!(!o.status.success(), "expected failure; stderr: {e}");
-    assert!(!e.contains("panicked"), "panicked: {e}");
-    for n in needles {
-        assert!(e.contains(n), "stderr lacks {n:?}: {e}");
-    }
-}
+use common::{assert_clean_failure, projtex, stderr, temp_dir};
 
 #[test]
 fn a_script_replays_writes_its_outputs_and_is_validation_clean() {
@@ -117,15 +95,15 @@ fn malformed_scripts_name_the_event_and_keep_the_old_output() {
             &d,
             &["render", "--script", "bad.json", "--width", "64", "--height", "48"],
         );
-        assert_failure(&o, needles);
+        assert_clean_failure(&o, needles);
         assert_eq!(std::fs::read(d.join("projtex.png")).unwrap(), b"previous result");
     }
     std::fs::write(d.join("sized.json"), r#"{"viewport": [400, 300], "events": []}"#).unwrap();
-    assert_failure(
+    assert_clean_failure(
         &projtex(&d, &["render", "--script", "sized.json", "--width", "640"]),
         &["sized.json: viewport", "400×300", "640×300"],
     );
-    assert_failure(
+    assert_clean_failure(
         &projtex(&d, &["render", "--script", "missing.json"]),
         &["missing.json", "cannot read"],
     );

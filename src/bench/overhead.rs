@@ -40,7 +40,7 @@ use serde_json::json;
 
 use crate::app::median;
 use crate::gpu::barrier::Access;
-use crate::gpu::commands::CommandContext;
+use crate::gpu::commands::{upload_device_local, CommandContext};
 use crate::gpu::handles::{DescriptorSetLayout, Framebuffer, Pipeline, PipelineLayout, RenderPass};
 use crate::gpu::pipeline::{self, Binding, DescriptorSets, DescriptorWrites};
 use crate::gpu::timestamps::PassTimer;
@@ -321,7 +321,7 @@ impl Workload {
             (&indirect_bytes, ind, "overhead indirect draws"),
             (&floor_bytes, ind, "overhead floor indirect draws"),
         ];
-        let mut buffers = upload(device, &bench.ctx, &parts)?.into_iter();
+        let mut buffers = upload_device_local(device, &bench.ctx, &parts)?.into_iter();
         let mut next = || buffers.next().expect("one buffer per part");
         let (positions_buf, indices_buf, uniform_buf, storage_buf, indirect_buf, floor_buf) =
             (next(), next(), next(), next(), next(), next());
@@ -380,63 +380,6 @@ fn command_bytes(c: &vk::DrawIndirectCommand) -> Vec<u8> {
         .iter()
         .flat_map(|v| v.to_le_bytes())
         .collect()
-}
-
-/// Device-local copies of `parts`, through staging buffers, ready for the
-/// draws' reads.
-fn upload(
-    device: &Arc<Device>,
-    ctx: &CommandContext,
-    parts: &[(&[u8], vk::BufferUsageFlags, &str)],
-) -> Result<Vec<Buffer>, GpuError> {
-    let mut staging = Vec::new();
-    let mut gpu = Vec::new();
-    ctx.begin()?;
-    for &(bytes, usage, name) in parts {
-        let s = Buffer::with_data(
-            device,
-            bytes,
-            vk::BufferUsageFlags::TRANSFER_SRC,
-            &format!("{name} staging"),
-        )?;
-        let g = Buffer::new(
-            device,
-            BufferDesc::new_gpu_only(bytes.len() as u64, usage | vk::BufferUsageFlags::TRANSFER_DST),
-            name,
-        )?;
-        let region = [vk::BufferCopy::default().size(bytes.len().max(4) as u64)];
-        // SAFETY: both buffers are alive until the wait below; sizes match.
-        unsafe { device.raw.cmd_copy_buffer(ctx.cmd, s.raw, g.raw, &region) };
-        staging.push(s);
-        gpu.push(g);
-    }
-    let b = [vk::MemoryBarrier::default()
-        .src_access_mask(Access::TransferWrite.access())
-        .dst_access_mask(
-            vk::AccessFlags::VERTEX_ATTRIBUTE_READ
-                | vk::AccessFlags::INDEX_READ
-                | vk::AccessFlags::INDIRECT_COMMAND_READ
-                | vk::AccessFlags::UNIFORM_READ
-                | vk::AccessFlags::SHADER_READ,
-        )];
-    // SAFETY: `ctx.cmd` is recording.
-    unsafe {
-        device.raw.cmd_pipeline_barrier(
-            ctx.cmd,
-            vk::PipelineStageFlags::TRANSFER,
-            vk::PipelineStageFlags::DRAW_INDIRECT
-                | vk::PipelineStageFlags::VERTEX_INPUT
-                | vk::PipelineStageFlags::VERTEX_SHADER
-                | vk::PipelineStageFlags::FRAGMENT_SHADER,
-            vk::DependencyFlags::empty(),
-            &b,
-            &[],
-            &[],
-        )
-    };
-    ctx.submit_and_wait()?;
-    drop(staging);
-    Ok(gpu)
 }
 
 /// One frame's measurements.

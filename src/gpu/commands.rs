@@ -7,7 +7,7 @@ use ash::vk;
 use super::barrier::{image_barrier, Access};
 use super::handles::{CommandPool, Fence, Pipeline, PipelineLayout};
 use super::image::Image;
-use super::{Device, GpuError, VkResultExt};
+use super::{Buffer, BufferDesc, Device, GpuError, VkResultExt};
 
 /// One command pool with one primary command buffer and its fence: enough
 /// for a headless renderer that waits for each frame.
@@ -142,4 +142,62 @@ impl CommandContext {
     pub fn device(&self) -> &Arc<Device> {
         &self.device
     }
+}
+
+/// Device-local copies of `parts` (bytes, usage, name), through staging
+/// buffers, made visible to every read a draw can do: vertex and index
+/// fetch, indirect commands, uniform and storage reads.
+pub fn upload_device_local(
+    device: &Arc<Device>,
+    ctx: &CommandContext,
+    parts: &[(&[u8], vk::BufferUsageFlags, &str)],
+) -> Result<Vec<Buffer>, GpuError> {
+    let mut staging = Vec::new();
+    let mut gpu = Vec::new();
+    ctx.begin()?;
+    for &(bytes, usage, name) in parts {
+        let s = Buffer::with_data(
+            device,
+            bytes,
+            vk::BufferUsageFlags::TRANSFER_SRC,
+            &format!("{name} staging"),
+        )?;
+        let g = Buffer::new(
+            device,
+            BufferDesc::new_gpu_only(bytes.len() as u64, usage | vk::BufferUsageFlags::TRANSFER_DST),
+            name,
+        )?;
+        let region = [vk::BufferCopy::default().size(bytes.len().max(4) as u64)];
+        // SAFETY: both buffers are alive until the wait below; sizes match.
+        unsafe { device.raw.cmd_copy_buffer(ctx.cmd, s.raw, g.raw, &region) };
+        staging.push(s);
+        gpu.push(g);
+    }
+    let b = [vk::MemoryBarrier::default()
+        .src_access_mask(Access::TransferWrite.access())
+        .dst_access_mask(
+            vk::AccessFlags::VERTEX_ATTRIBUTE_READ
+                | vk::AccessFlags::INDEX_READ
+                | vk::AccessFlags::INDIRECT_COMMAND_READ
+                | vk::AccessFlags::UNIFORM_READ
+                | vk::AccessFlags::SHADER_READ,
+        )];
+    // SAFETY: `ctx.cmd` is recording.
+    unsafe {
+        device.raw.cmd_pipeline_barrier(
+            ctx.cmd,
+            vk::PipelineStageFlags::TRANSFER,
+            vk::PipelineStageFlags::DRAW_INDIRECT
+                | vk::PipelineStageFlags::VERTEX_INPUT
+                | vk::PipelineStageFlags::VERTEX_SHADER
+                | vk::PipelineStageFlags::FRAGMENT_SHADER,
+            vk::DependencyFlags::empty(),
+            &b,
+            &[],
+            &[],
+        )
+    };
+    ctx.submit_and_wait()?;
+    drop(staging);
+    Ok(gpu)
 }

@@ -5,9 +5,8 @@ use std::sync::Arc;
 use ash::vk;
 use glam::DVec3;
 
-use crate::gpu::barrier::Access;
-use crate::gpu::commands::CommandContext;
-use crate::gpu::{Buffer, BufferDesc, Device, GpuError};
+use crate::gpu::commands::{upload_device_local, CommandContext};
+use crate::gpu::{Buffer, Device, GpuError};
 use crate::scene::Scene;
 
 pub struct Geometry {
@@ -52,45 +51,7 @@ impl Geometry {
             parts.push((bytemuck::cast_slice(&scene.normals), v, "vertex normals"));
         }
         let bytes_uploaded = parts.iter().map(|p| p.0.len() as u64).sum();
-        let mut staging = Vec::new();
-        let mut gpu = Vec::new();
-        ctx.begin()?;
-        for (bytes, usage, name) in parts {
-            let s = Buffer::with_data(
-                device,
-                bytes,
-                vk::BufferUsageFlags::TRANSFER_SRC,
-                &format!("{name} staging"),
-            )?;
-            let g = Buffer::new(
-                device,
-                BufferDesc::new_gpu_only(bytes.len() as u64, usage | vk::BufferUsageFlags::TRANSFER_DST),
-                name,
-            )?;
-            let region = [vk::BufferCopy::default().size(bytes.len().max(4) as u64)];
-            // SAFETY: both buffers are alive until the wait below; sizes match.
-            unsafe { device.raw.cmd_copy_buffer(ctx.cmd, s.raw, g.raw, &region) };
-            staging.push(s);
-            gpu.push(g);
-        }
-        // Vertex input reads come after the copies.
-        let b = [vk::MemoryBarrier::default()
-            .src_access_mask(Access::TransferWrite.access())
-            .dst_access_mask(vk::AccessFlags::VERTEX_ATTRIBUTE_READ | vk::AccessFlags::INDEX_READ)];
-        // SAFETY: `ctx.cmd` is recording.
-        unsafe {
-            device.raw.cmd_pipeline_barrier(
-                ctx.cmd,
-                vk::PipelineStageFlags::TRANSFER,
-                vk::PipelineStageFlags::VERTEX_INPUT,
-                vk::DependencyFlags::empty(),
-                &b,
-                &[],
-                &[],
-            )
-        };
-        ctx.submit_and_wait()?;
-        drop(staging);
+        let gpu = upload_device_local(device, ctx, &parts)?;
         let mut it = gpu.into_iter();
         let (positions, indices) = (it.next().expect("uploaded"), it.next().expect("uploaded"));
         Ok(Self {

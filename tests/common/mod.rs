@@ -1,7 +1,8 @@
 //! Helpers shared by the GPU and CLI tests.
 #![allow(dead_code)]
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
 
 use projtex::app::RenderReport;
 
@@ -52,4 +53,28 @@ pub fn compare_with_reference(r: &RenderReport, delta: f64) -> projtex::accuracy
     let c = projtex::accuracy::compare_gbuffer(&r.reference_frame().expect("the G-buffer was read back"), delta);
     assert_eq!(c.misplaced_ids, 0, "pixels whose point lies outside their object's box");
     c
+}
+
+/// Runs the `projtex` binary in `dir`.
+pub fn projtex(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_projtex"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("the binary runs")
+}
+
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// A failure as a user should see it: non-zero exit, no panic, and each
+/// needle in the message.
+pub fn assert_clean_failure(o: &Output, needles: &[&str]) {
+    let e = stderr(o);
+    assert!(!o.status.success(), "expected failure; stderr: {e}");
+    assert!(!e.contains("panicked"), "panicked: {e}");
+    for n in needles {
+        assert!(e.contains(n), "stderr lacks {n:?}: {e}");
+    }
 }
