@@ -11,7 +11,7 @@ use crate::camera::{Camera, Orbit};
 use crate::gpu::{Device, Instance, ValidationLog};
 use crate::render::display_pass::Selection;
 use crate::render::renderer::GBufferReadback;
-use crate::render::{FrameRequest, PassTiming, RenderSettings, Renderer};
+use crate::render::{FrameOutput, FrameRequest, PassTiming, RenderSettings, Renderer};
 use crate::scene::{default_scene::default_scene, gltf_loader, Scene};
 use crate::style::{Resolved, Style};
 
@@ -160,14 +160,8 @@ pub fn render_scene(scene: Scene, mut style: Style, job: &RenderJob) -> Result<R
     };
     let mut renderer =
         Renderer::new(&device, &scene, &resolved, &style, settings).context("setting up the renderer")?;
-    let frames = job.frames.max(1);
-    let mut per_pass: Vec<Vec<f64>> = Vec::new();
-    let mut names = Vec::new();
-    let mut record = Vec::new();
-    let mut total = Vec::new();
-    let mut last = None;
-    let total_frames = frames + job.warmup;
-    let mut gpu_frame = Vec::new();
+    let mut series = FrameSeries::default();
+    let total_frames = job.frames.max(1) + job.warmup;
     for k in 0..total_frames {
         let final_frame = k + 1 == total_frames;
         let req = FrameRequest {
@@ -176,30 +170,9 @@ pub fn render_scene(scene: Scene, mut style: Style, job: &RenderJob) -> Result<R
             enhance: job.read_enhance && final_frame,
         };
         let out = renderer.render(&scene, &camera, req).context("rendering a frame")?;
-        if k < job.warmup {
-            continue;
-        }
-        names = out.passes.iter().map(|p| p.name).collect();
-        gpu_frame.push(out.passes.iter().filter_map(|p| p.gpu_ms).sum::<f64>());
-        per_pass.resize(names.len(), Vec::new());
-        for (slot, p) in per_pass.iter_mut().zip(&out.passes) {
-            if let Some(ms) = p.gpu_ms {
-                slot.push(ms);
-            }
-        }
-        record.push(out.record_ms);
-        total.push(out.record_ms + out.submit_wait_ms);
-        last = Some(out);
+        series.push(out, k >= job.warmup);
     }
-    let last = last.expect("at least one frame");
-    let passes = names
-        .iter()
-        .zip(&per_pass)
-        .map(|(&name, v)| PassTiming {
-            name,
-            gpu_ms: (!v.is_empty()).then(|| median(v)),
-        })
-        .collect();
+    let (passes, gpu_frame_ms, record_ms, frame_ms, last) = series.finish();
     let images = renderer.image_names();
     let origin = renderer.origin();
     let vertex_normals = renderer.vertex_normals();
@@ -216,9 +189,9 @@ pub fn render_scene(scene: Scene, mut style: Style, job: &RenderJob) -> Result<R
         origin,
         vertex_normals,
         passes,
-        gpu_frame_ms: median(&gpu_frame),
-        record_ms: median(&record),
-        frame_ms: median(&total),
+        gpu_frame_ms,
+        record_ms,
+        frame_ms,
         images,
         device: dev_name,
         driver,
@@ -253,6 +226,56 @@ pub fn default_camera(scene: &Scene, aspect: f64, orbit: Orbit) -> Camera {
         cam.near = (cam.near - (dist - new_dist)).max(new_dist * 1e-4);
     }
     cam
+}
+
+/// Frames of one render: the last one's read-backs, and per-pass GPU times
+/// and wall-clock times of the measured ones.
+#[derive(Default)]
+pub struct FrameSeries {
+    names: Vec<&'static str>,
+    per_pass: Vec<Vec<f64>>,
+    gpu: Vec<f64>,
+    record: Vec<f64>,
+    wall: Vec<f64>,
+    last: Option<FrameOutput>,
+}
+
+impl FrameSeries {
+    /// Adds a frame; warm-up frames (`measured` false) only count as last.
+    pub fn push(&mut self, out: FrameOutput, measured: bool) {
+        if measured {
+            self.names = out.passes.iter().map(|p| p.name).collect();
+            self.per_pass.resize(self.names.len(), Vec::new());
+            for (slot, p) in self.per_pass.iter_mut().zip(&out.passes) {
+                slot.extend(p.gpu_ms);
+            }
+            self.gpu.push(out.passes.iter().filter_map(|p| p.gpu_ms).sum());
+            self.record.push(out.record_ms);
+            self.wall.push(out.record_ms + out.submit_wait_ms);
+        }
+        self.last = Some(out);
+    }
+
+    /// (per-pass medians, GPU frame, record and wall medians in ms, the last frame).
+    pub fn finish(self) -> (Vec<PassTiming>, f64, f64, f64, FrameOutput) {
+        let passes = self
+            .names
+            .iter()
+            .zip(&self.per_pass)
+            .map(|(&name, v)| PassTiming {
+                name,
+                gpu_ms: (!v.is_empty()).then(|| median(v)),
+            })
+            .collect();
+        let last = self.last.expect("at least one frame was rendered");
+        (
+            passes,
+            median(&self.gpu),
+            median(&self.record),
+            median(&self.wall),
+            last,
+        )
+    }
 }
 
 pub fn median(v: &[f64]) -> f64 {

@@ -36,12 +36,12 @@ use super::events::{Button, Event, Key, Modifiers, Step};
 use super::manipulation::{self as manip, Mode, Plane};
 use super::picking;
 use super::selection::{Combine, SelectionSet, Stroke, StrokeTool};
-use crate::app::{default_camera, median, RenderJob, RenderReport};
+use crate::app::{default_camera, FrameSeries, RenderJob, RenderReport};
 use crate::camera::Camera;
 use crate::gpu::{Device, Instance, ValidationLog};
 use crate::render::renderer::UploadStats;
 use crate::render::settings::{CurveEval, OmegaEval};
-use crate::render::{FrameOutput, FrameRequest, PassTiming, RenderSettings, Renderer};
+use crate::render::{FrameOutput, FrameRequest, RenderSettings, Renderer};
 use crate::scene::Scene;
 use crate::style::{DirectionSource, FeatureSet, ObjectStyle, Resolved, Selector, Style};
 use crate::transfer::{Interpolation, TransferFn};
@@ -969,12 +969,8 @@ impl Session {
     /// down, so that validation counts include leaks.
     pub fn finish(mut self, frames: u32, warmup: u32, read_gbuffer: bool) -> Result<RenderReport> {
         self.cancel_gesture()?;
-        let frames = frames.max(1);
-        let total = frames + warmup;
-        let mut per_pass: Vec<Vec<f64>> = Vec::new();
-        let mut names = Vec::new();
-        let (mut record, mut wall, mut gpu) = (Vec::new(), Vec::new(), Vec::new());
-        let mut last = None;
+        let total = frames.max(1) + warmup;
+        let mut series = FrameSeries::default();
         for k in 0..total {
             let final_frame = k + 1 == total;
             let out = self.render(FrameRequest {
@@ -982,28 +978,9 @@ impl Session {
                 gbuffer: read_gbuffer && final_frame,
                 enhance: false,
             })?;
-            if k < warmup {
-                continue;
-            }
-            names = out.passes.iter().map(|p| p.name).collect();
-            per_pass.resize(names.len(), Vec::new());
-            for (slot, p) in per_pass.iter_mut().zip(&out.passes) {
-                slot.extend(p.gpu_ms);
-            }
-            gpu.push(out.passes.iter().filter_map(|p| p.gpu_ms).sum::<f64>());
-            record.push(out.record_ms);
-            wall.push(out.record_ms + out.submit_wait_ms);
-            last = Some(out);
+            series.push(out, k >= warmup);
         }
-        let last = last.expect("at least one frame");
-        let passes = names
-            .iter()
-            .zip(&per_pass)
-            .map(|(&name, v)| PassTiming {
-                name,
-                gpu_ms: (!v.is_empty()).then(|| median(v)),
-            })
-            .collect();
+        let (passes, gpu_frame_ms, record_ms, frame_ms, last) = series.finish();
         let images = self.renderer.image_names();
         let origin = self.renderer.origin();
         let resolved = self.feature_sets();
@@ -1029,9 +1006,9 @@ impl Session {
             origin,
             vertex_normals,
             passes,
-            gpu_frame_ms: median(&gpu),
-            record_ms: median(&record),
-            frame_ms: median(&wall),
+            gpu_frame_ms,
+            record_ms,
+            frame_ms,
             images,
             device: dev_name,
             driver,
