@@ -42,7 +42,7 @@ use crate::app::median;
 use crate::gpu::barrier::Access;
 use crate::gpu::commands::{upload_device_local, CommandContext};
 use crate::gpu::handles::{DescriptorSetLayout, Framebuffer, Pipeline, PipelineLayout, RenderPass};
-use crate::gpu::pipeline::{self, Binding, DescriptorSets, DescriptorWrites};
+use crate::gpu::pipeline::{self, Binding, DescriptorSets, DescriptorWrites, FixedState};
 use crate::gpu::timestamps::PassTimer;
 use crate::gpu::{Buffer, BufferDesc, Device, GpuError, Image, ImageDesc, Instance, VkResultExt};
 use crate::plot::{Plot, Scale, Series};
@@ -803,62 +803,14 @@ fn graphics_pipeline(
     } else {
         vk::PipelineVertexInputStateCreateInfo::default()
     };
-    let assembly = vk::PipelineInputAssemblyStateCreateInfo::default().topology(vk::PrimitiveTopology::TRIANGLE_LIST);
-    let viewports = [vk::Viewport {
-        x: 0.0,
-        y: 0.0,
-        width: extent[0] as f32,
-        height: extent[1] as f32,
-        min_depth: 0.0,
-        max_depth: 1.0,
-    }];
-    let scissors = [vk::Rect2D {
-        offset: vk::Offset2D::default(),
-        extent: vk::Extent2D {
-            width: extent[0],
-            height: extent[1],
-        },
-    }];
-    let viewport = vk::PipelineViewportStateCreateInfo::default()
-        .viewports(&viewports)
-        .scissors(&scissors);
-    let raster = vk::PipelineRasterizationStateCreateInfo::default()
-        .polygon_mode(vk::PolygonMode::FILL)
-        .cull_mode(vk::CullModeFlags::NONE)
-        .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
-        .line_width(1.0);
-    let multisample =
-        vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(vk::SampleCountFlags::TYPE_1);
-    // As in the G-buffer pass, so that per-pixel cost is comparable.
-    let depth = vk::PipelineDepthStencilStateCreateInfo::default()
-        .depth_test_enable(true)
-        .depth_write_enable(true)
-        .depth_compare_op(vk::CompareOp::LESS);
-    let blend_attachments = [vk::PipelineColorBlendAttachmentState::default()
-        .blend_enable(false)
-        .color_write_mask(vk::ColorComponentFlags::RGBA)];
-    let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
-    let info = [vk::GraphicsPipelineCreateInfo::default()
-        .stages(&stages)
-        .vertex_input_state(&vertex_state)
-        .input_assembly_state(&assembly)
-        .viewport_state(&viewport)
-        .rasterization_state(&raster)
-        .multisample_state(&multisample)
-        .depth_stencil_state(&depth)
-        .color_blend_state(&blend)
-        .layout(layout.raw)
-        .render_pass(render_pass.raw)
-        .subpass(0)];
-    // SAFETY: every referenced state lives until the call returns.
-    let raw = unsafe {
-        device
-            .raw
-            .create_graphics_pipelines(vk::PipelineCache::null(), &info, None)
+    // The G-buffer pass's state, so that per-pixel cost is comparable.
+    FixedState {
+        extent,
+        color_attachments: 1,
+        samples: vk::SampleCountFlags::TYPE_1,
+        depth_compare: vk::CompareOp::LESS,
     }
-    .map_err(|(_, r)| r)
-    .call("vkCreateGraphicsPipelines")?[0];
-    Ok(Pipeline::from_raw(device, raw, name))
+    .create_pipeline(device, &stages, &vertex_state, layout, render_pass.raw, name)
 }
 
 /// What to sweep.

@@ -208,3 +208,84 @@ impl DescriptorWrites {
         unsafe { device.raw.update_descriptor_sets(&writes, &[]) };
     }
 }
+
+/// The fixed-function state every graphics pipeline here shares: triangle
+/// lists, one viewport and scissor covering the target, no culling (CAD
+/// exports have inconsistent winding), depth test and write with one
+/// compare op, opaque writes to every colour attachment, and one fragment
+/// shader invocation per pixel (no sample shading).
+pub struct FixedState {
+    pub extent: [u32; 2],
+    pub color_attachments: usize,
+    pub samples: vk::SampleCountFlags,
+    pub depth_compare: vk::CompareOp,
+}
+
+impl FixedState {
+    pub fn create_pipeline(
+        &self,
+        device: &Arc<Device>,
+        stages: &[vk::PipelineShaderStageCreateInfo],
+        vertex_input: &vk::PipelineVertexInputStateCreateInfo,
+        layout: &PipelineLayout,
+        render_pass: vk::RenderPass,
+        name: &str,
+    ) -> Result<Pipeline, GpuError> {
+        let [w, h] = self.extent;
+        let viewports = [vk::Viewport {
+            x: 0.0,
+            y: 0.0,
+            width: w as f32,
+            height: h as f32,
+            min_depth: 0.0,
+            max_depth: 1.0,
+        }];
+        let scissors = [vk::Rect2D {
+            offset: vk::Offset2D::default(),
+            extent: vk::Extent2D { width: w, height: h },
+        }];
+        let viewport = vk::PipelineViewportStateCreateInfo::default()
+            .viewports(&viewports)
+            .scissors(&scissors);
+        let assembly =
+            vk::PipelineInputAssemblyStateCreateInfo::default().topology(vk::PrimitiveTopology::TRIANGLE_LIST);
+        let raster = vk::PipelineRasterizationStateCreateInfo::default()
+            .polygon_mode(vk::PolygonMode::FILL)
+            .cull_mode(vk::CullModeFlags::NONE)
+            .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
+            .line_width(1.0);
+        let multisample = vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(self.samples);
+        let depth = vk::PipelineDepthStencilStateCreateInfo::default()
+            .depth_test_enable(true)
+            .depth_write_enable(true)
+            .depth_compare_op(self.depth_compare);
+        let blend_attachments = vec![
+            vk::PipelineColorBlendAttachmentState::default()
+                .blend_enable(false)
+                .color_write_mask(vk::ColorComponentFlags::RGBA);
+            self.color_attachments
+        ];
+        let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
+        let info = [vk::GraphicsPipelineCreateInfo::default()
+            .stages(stages)
+            .vertex_input_state(vertex_input)
+            .input_assembly_state(&assembly)
+            .viewport_state(&viewport)
+            .rasterization_state(&raster)
+            .multisample_state(&multisample)
+            .depth_stencil_state(&depth)
+            .color_blend_state(&blend)
+            .layout(layout.raw)
+            .render_pass(render_pass)
+            .subpass(0)];
+        // SAFETY: every referenced state lives until the call returns.
+        let raw = unsafe {
+            device
+                .raw
+                .create_graphics_pipelines(vk::PipelineCache::null(), &info, None)
+        }
+        .map_err(|(_, r)| r)
+        .call("vkCreateGraphicsPipelines")?[0];
+        Ok(Pipeline::from_raw(device, raw, name))
+    }
+}

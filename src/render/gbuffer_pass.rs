@@ -6,7 +6,7 @@ use std::sync::Arc;
 use ash::vk;
 
 use crate::gpu::handles::{DescriptorSetLayout, Framebuffer, Pipeline, PipelineLayout, RenderPass};
-use crate::gpu::pipeline::{self, Binding, DescriptorSets, DescriptorWrites};
+use crate::gpu::pipeline::{self, Binding, DescriptorSets, DescriptorWrites, FixedState};
 use crate::gpu::{Buffer, Device, GpuError, VkResultExt};
 use crate::scene::Scene;
 use crate::shaders;
@@ -424,70 +424,16 @@ fn create_pipeline(
     let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
         .vertex_binding_descriptions(&vbind[..used])
         .vertex_attribute_descriptions(&vattr[..used]);
-    let assembly = vk::PipelineInputAssemblyStateCreateInfo::default().topology(vk::PrimitiveTopology::TRIANGLE_LIST);
-    let viewports = [vk::Viewport {
-        x: 0.0,
-        y: 0.0,
-        width: extent[0] as f32,
-        height: extent[1] as f32,
-        min_depth: 0.0,
-        max_depth: 1.0,
-    }];
-    let scissors = [vk::Rect2D {
-        offset: vk::Offset2D::default(),
-        extent: vk::Extent2D {
-            width: extent[0],
-            height: extent[1],
-        },
-    }];
-    let viewport = vk::PipelineViewportStateCreateInfo::default()
-        .viewports(&viewports)
-        .scissors(&scissors);
-    // CAD exports have inconsistent winding: no culling.
-    let raster = vk::PipelineRasterizationStateCreateInfo::default()
-        .polygon_mode(vk::PolygonMode::FILL)
-        .cull_mode(vk::CullModeFlags::NONE)
-        .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
-        .line_width(1.0);
-    // One fragment shader invocation per pixel (no sample shading): the
-    // gradient is evaluated at the pixel centre, coverage is per sample.
-    let multisample = vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(targets.samples);
-    let depth = vk::PipelineDepthStencilStateCreateInfo::default()
-        .depth_test_enable(true)
-        .depth_write_enable(true)
-        .depth_compare_op(match depth_convention {
+    FixedState {
+        extent,
+        color_attachments: color_count,
+        samples: targets.samples,
+        depth_compare: match depth_convention {
             DepthConvention::Reverse => vk::CompareOp::GREATER,
             DepthConvention::Standard => vk::CompareOp::LESS,
-        });
-    let blend_attachments: Vec<_> = (0..color_count)
-        .map(|_| {
-            vk::PipelineColorBlendAttachmentState::default()
-                .blend_enable(false)
-                .color_write_mask(vk::ColorComponentFlags::RGBA)
-        })
-        .collect();
-    let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
-    let info = [vk::GraphicsPipelineCreateInfo::default()
-        .stages(&stages)
-        .vertex_input_state(&vertex_input)
-        .input_assembly_state(&assembly)
-        .viewport_state(&viewport)
-        .rasterization_state(&raster)
-        .multisample_state(&multisample)
-        .depth_stencil_state(&depth)
-        .color_blend_state(&blend)
-        .layout(layout.raw)
-        .render_pass(render_pass.raw)
-        .subpass(0)];
-    // SAFETY: every referenced state lives until the call returns.
-    let raw = unsafe {
-        device
-            .raw
-            .create_graphics_pipelines(vk::PipelineCache::null(), &info, None)
+        },
     }
-    .map_err(|(_, r)| r)
-    .call("vkCreateGraphicsPipelines")?[0];
-    Ok(Pipeline::from_raw(device, raw, name))
+    .create_pipeline(device, &stages, &vertex_input, layout, render_pass.raw, name)
 }
 
 #[cfg(test)]
