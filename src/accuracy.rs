@@ -54,6 +54,7 @@ pub struct Comparison {
 /// p + delta], give or take 1/255.
 pub fn compare_gbuffer(r: &ReferenceFrame, delta: f64) -> Comparison {
     let g = r.gbuffer;
+    let unproject = r.camera.unprojector(r.origin, g.extent);
     let [w, h] = g.extent;
     let mut c = Comparison::default();
     let mut sum_sq = 0.0;
@@ -65,7 +66,7 @@ pub fn compare_gbuffer(r: &ReferenceFrame, delta: f64) -> Comparison {
                 continue;
             }
             let obj = &r.scene.objects[id as usize - 1];
-            let world = r.origin + r.camera.unproject(r.origin, g.extent, x, y, g.depth[k] as f64);
+            let world = unproject.world(x, y, g.depth[k] as f64);
             let pad = obj.aabb.size().max_element() * 1e-3 + r.scene.radius() * 1e-5;
             if !(world.cmpge(obj.aabb.min - DVec3::splat(pad)).all()
                 && world.cmple(obj.aabb.max + DVec3::splat(pad)).all())
@@ -130,6 +131,7 @@ pub fn compare_gbuffer(r: &ReferenceFrame, delta: f64) -> Comparison {
 /// reference of an image `factor` times smaller.
 pub fn supersampled_reference(r: &ReferenceFrame, background: f64, factor: u32) -> Vec<f64> {
     let g = r.gbuffer;
+    let unproject = r.camera.unprojector(r.origin, g.extent);
     let [w, h] = g.extent;
     let (ow, oh) = (w / factor, h / factor);
     let mut out = vec![0.0; (ow * oh) as usize];
@@ -139,7 +141,7 @@ pub fn supersampled_reference(r: &ReferenceFrame, background: f64, factor: u32) 
             let v = match g.ids[k] {
                 0 => background,
                 id => {
-                    let world = r.origin + r.camera.unproject(r.origin, g.extent, x, y, g.depth[k] as f64);
+                    let world = unproject.world(x, y, g.depth[k] as f64);
                     r.resolved.features[id as usize - 1].intensity(&r.resolved.transfers, world)
                 }
             };

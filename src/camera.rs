@@ -217,16 +217,46 @@ impl Camera {
     /// centre of pixel (x, y) with stored depth `depth`: the f64 inverse of
     /// what the rasterizer did.
     pub fn unproject(&self, origin: DVec3, size: [u32; 2], x: u32, y: u32, depth: f64) -> DVec3 {
+        self.unprojector(origin, size).relative(x, y, depth)
+    }
+
+    /// The inverse view-projection computed once, for reconstructing every
+    /// pixel of an image.
+    pub fn unprojector(&self, origin: DVec3, size: [u32; 2]) -> Unprojector {
         let aspect = size[0] as f64 / size[1] as f64;
-        let inv = self.view_projection(origin, aspect).inverse();
+        Unprojector {
+            inverse: self.view_projection(origin, aspect).inverse(),
+            origin,
+            size,
+        }
+    }
+}
+
+/// Reconstructs positions from pixels and stored depth for one camera and
+/// image size (see [`Camera::unprojector`]).
+#[derive(Clone, Copy, Debug)]
+pub struct Unprojector {
+    inverse: DMat4,
+    origin: DVec3,
+    size: [u32; 2],
+}
+
+impl Unprojector {
+    /// Position relative to the origin seen at the centre of pixel (x, y).
+    pub fn relative(&self, x: u32, y: u32, depth: f64) -> DVec3 {
         let ndc = DVec4::new(
-            (x as f64 + 0.5) / size[0] as f64 * 2.0 - 1.0,
-            (y as f64 + 0.5) / size[1] as f64 * 2.0 - 1.0,
+            (x as f64 + 0.5) / self.size[0] as f64 * 2.0 - 1.0,
+            (y as f64 + 0.5) / self.size[1] as f64 * 2.0 - 1.0,
             depth,
             1.0,
         );
-        let w = inv * ndc;
+        let w = self.inverse * ndc;
         w.truncate() / w.w
+    }
+
+    /// World position seen at the centre of pixel (x, y).
+    pub fn world(&self, x: u32, y: u32, depth: f64) -> DVec3 {
+        self.origin + self.relative(x, y, depth)
     }
 }
 

@@ -124,6 +124,7 @@ fn render(depth: DepthConvention, edges: bool, unsharp: bool) -> RenderReport {
 /// and the depth range of all covered pixels.
 fn false_edges(r: &RenderReport) -> (usize, f64, f64) {
     let g = r.gbuffer.as_ref().unwrap();
+    let unproject = r.camera.unprojector(r.origin, g.extent);
     let factor = r.enhance.as_ref().unwrap();
     let [w, h] = g.extent;
     let (mut n, mut near, mut far) = (0, f64::INFINITY, 0.0f64);
@@ -133,7 +134,7 @@ fn false_edges(r: &RenderReport) -> (usize, f64, f64) {
             if g.ids[k] == 0 {
                 continue;
             }
-            let p = r.camera.unproject(r.origin, g.extent, x, y, g.depth[k] as f64) + r.origin;
+            let p = unproject.world(x, y, g.depth[k] as f64);
             let dist = (p - r.camera.eye).length();
             near = near.min(dist);
             far = far.max(dist);

@@ -363,6 +363,7 @@ fn comparison_models_match_their_reference() {
         .unwrap();
         assert_validation_clean(&r);
         let g = r.gbuffer.as_ref().unwrap();
+        let unproject = r.camera.unprojector(r.origin, g.extent);
         let f = &r.resolved.features[0];
         let to_eye_cam = (r.camera.eye - r.camera.target).normalize();
         let light = key_light(to_eye_cam, r.camera.up);
@@ -373,7 +374,7 @@ fn comparison_models_match_their_reference() {
                 if g.ids[k] == 0 {
                     continue;
                 }
-                let world = r.origin + r.camera.unproject(r.origin, g.extent, x, y, g.depth[k] as f64);
+                let world = unproject.world(x, y, g.depth[k] as f64);
                 let to_eye = (r.camera.eye - world).normalize();
                 let facing = if normal.dot(to_eye) < 0.0 { -normal } else { normal };
                 let base = model.base_intensity(f.projector.project(world).x, facing, to_eye, light);

@@ -83,6 +83,7 @@ fn style(direction: DVec3, scale: f64) -> Style {
 /// [0.02, 0.98] (away from the clamp), and how many there were.
 fn coordinate_error(r: &RenderReport) -> (f64, usize) {
     let g = r.gbuffer.as_ref().unwrap();
+    let unproject = r.camera.unprojector(r.origin, g.extent);
     let [w, h] = g.extent;
     let mut worst: f64 = 0.0;
     let mut n = 0;
@@ -92,7 +93,7 @@ fn coordinate_error(r: &RenderReport) -> (f64, usize) {
             if g.ids[k] == 0 {
                 continue;
             }
-            let world = r.origin + r.camera.unproject(r.origin, g.extent, x, y, g.depth[k] as f64);
+            let world = unproject.world(x, y, g.depth[k] as f64);
             let p = r.resolved.features[g.ids[k] as usize - 1].projector.project(world).x;
             if (0.02..=0.98).contains(&p) {
                 worst = worst.max((g.intensity[k] as f64 - p).abs());
