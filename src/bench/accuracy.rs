@@ -27,12 +27,8 @@ use crate::style::Style;
 /// Arguments of `projtex bench accuracy`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct Args {
-    /// Print one JSON object instead of the table.
-    #[arg(long)]
-    pub json: bool,
-    /// Also write the table as CSV.
-    #[arg(long)]
-    pub csv: Option<PathBuf>,
+    #[command(flatten)]
+    pub common: super::Common,
     /// Also plot error (log scale) against frame time, one label per point.
     #[arg(long)]
     pub plot: Option<PathBuf>,
@@ -43,9 +39,6 @@ pub struct Args {
     /// Measured frames per configuration (after two warm-up frames).
     #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u32).range(1..))]
     pub frames: u32,
-    /// Use the device whose name contains this text.
-    #[arg(long)]
-    pub device: Option<String>,
 }
 
 /// Texel counts compared for baked ω and baked γ.
@@ -230,7 +223,7 @@ pub fn run(args: &Args) -> Result<()> {
     let extent = [args.width, args.height];
     let aspect = extent[0] as f64 / extent[1] as f64;
     let instance = Instance::new(false)?;
-    let device = Device::new(instance, args.device.as_deref())?;
+    let device = Device::new(instance, args.common.device.as_deref())?;
     let device_name = format!("{} ({})", device.name, device.driver);
 
     // One supersampled reference (16 samples per pixel) for the MSAA pair.
@@ -334,7 +327,7 @@ pub fn run(args: &Args) -> Result<()> {
 }
 
 fn report(args: &Args, rows: &[Row], device: &str, extent: [u32; 2]) -> Result<()> {
-    if args.json {
+    if args.common.json {
         let v = json!({
             "device": device,
             "width": extent[0],
@@ -367,7 +360,7 @@ fn report(args: &Args, rows: &[Row], device: &str, extent: [u32; 2]) -> Result<(
             );
         }
     }
-    if let Some(path) = &args.csv {
+    if let Some(path) = &args.common.csv {
         let mut csv = String::from("configuration,group,max_error_255,rms_error_255,stiff_pixels,compared_pixels,gbuffer_gpu_ms,frame_gpu_ms,frame_wall_ms\n");
         for r in rows {
             csv.push_str(&format!(

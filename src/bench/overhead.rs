@@ -52,12 +52,8 @@ use crate::shaders;
 /// Arguments of `projtex bench overhead`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct Args {
-    /// Print one JSON object instead of the table.
-    #[arg(long)]
-    pub json: bool,
-    /// Also write the table as CSV.
-    #[arg(long)]
-    pub csv: Option<PathBuf>,
+    #[command(flatten)]
+    pub common: super::Common,
     /// Also plot ns per object against the object count (log-log), one line per way.
     #[arg(long)]
     pub plot: Option<PathBuf>,
@@ -81,9 +77,6 @@ pub struct Args {
     /// Most measured frames per configuration.
     #[arg(long, default_value_t = 60)]
     pub max_frames: u32,
-    /// Use the device whose name contains this text.
-    #[arg(long)]
-    pub device: Option<String>,
 }
 
 pub const COUNTS: [u32; 6] = [1, 10, 100, 1_000, 10_000, 100_000];
@@ -952,7 +945,7 @@ pub fn sweep(device: &Arc<Device>, s: &Sweep) -> Result<Vec<Row>> {
 
 pub fn run(args: &Args) -> Result<()> {
     let instance = Instance::new(false)?;
-    let device = Device::new(instance, args.device.as_deref())?;
+    let device = Device::new(instance, args.common.device.as_deref())?;
     let device_name = format!("{} ({})", device.name, device.driver);
     let sweep_args = Sweep {
         extents: args.sizes.clone(),
@@ -986,7 +979,7 @@ fn report(args: &Args, rows: &[Row], device: &str, mdi: bool, seconds: f64) -> R
             _ => f64::NAN,
         }
     };
-    if args.json {
+    if args.common.json {
         let v = json!({
             "device": device,
             "triangles": args.triangles,
@@ -1062,7 +1055,7 @@ fn report(args: &Args, rows: &[Row], device: &str, mdi: bool, seconds: f64) -> R
             );
         }
     }
-    if let Some(path) = &args.csv {
+    if let Some(path) = &args.common.csv {
         let mut csv = String::from(
             "width,height,objects,triangles,strategy,floor,frames,record_ms,record_ns_per_object,submit_wait_ms,gpu_ms,gpu_ns_per_object,frame_ms,frame_ns_per_object,frame_over_floor\n",
         );

@@ -22,10 +22,8 @@ use crate::style::Style;
 
 #[derive(clap::Args, Debug, Clone)]
 pub struct Args {
-    #[arg(long)]
-    pub json: bool,
-    #[arg(long)]
-    pub csv: Option<PathBuf>,
+    #[command(flatten)]
+    pub common: super::Common,
     #[arg(long, default_value_t = 1600, value_parser = clap::value_parser!(u32).range(1..))]
     pub width: u32,
     #[arg(long, default_value_t = 1200, value_parser = clap::value_parser!(u32).range(1..))]
@@ -36,8 +34,6 @@ pub struct Args {
     /// Leave out the shared real models (for a quick run).
     #[arg(long)]
     pub generated_only: bool,
-    #[arg(long)]
-    pub device: Option<String>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -96,7 +92,7 @@ pub fn run(args: &Args) -> Result<()> {
     let extent = [args.width, args.height];
     let aspect = extent[0] as f64 / extent[1] as f64;
     let instance = Instance::new(false)?;
-    let device = Device::new(instance, args.device.as_deref())?;
+    let device = Device::new(instance, args.common.device.as_deref())?;
     let device_name = format!("{} ({})", device.name, device.driver);
     let mut rows = Vec::new();
     let sets = datasets(args)?;
@@ -178,7 +174,7 @@ pub fn ratios(rows: &[Row]) -> Vec<(String, bool, f64, f64)> {
 
 fn report(args: &Args, rows: &[Row], device: &str, extent: [u32; 2]) -> Result<()> {
     let ratios = ratios(rows);
-    if args.json {
+    if args.common.json {
         let v = json!({
             "device": device, "width": extent[0], "height": extent[1], "frames": args.frames,
             "rows": rows.iter().map(|r| json!({
@@ -228,7 +224,7 @@ fn report(args: &Args, rows: &[Row], device: &str, extent: [u32; 2]) -> Result<(
             println!("{d:<24} {:>7} {g:>9.3} {w:>9.3}", if *e { "on" } else { "off" });
         }
     }
-    if let Some(path) = &args.csv {
+    if let Some(path) = &args.common.csv {
         let mut csv = String::from(
             "dataset,objects,vertices,faces,technique,enhance,gpu_fps,wall_fps,gbuffer_gpu_ms,enhance_gpu_ms\n",
         );
