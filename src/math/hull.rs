@@ -721,14 +721,12 @@ mod tests {
         assert!(h.points.len() > 1900, "{} hull points", h.points.len());
     }
 
-    #[test]
-    fn grid_of_coplanar_faces_stays_sound() {
-        // A box face sampled on a regular grid: many exactly coplanar and
-        // cocircular points, the classic trap for horizon computation.
+    /// The six faces of the unit cube sampled on an (n+1)² grid each.
+    fn cube_surface_grid(n: u32) -> Vec<DVec3> {
         let mut pts = Vec::new();
-        for i in 0..=10 {
-            for j in 0..=10 {
-                let (a, b) = (i as f64 / 10.0, j as f64 / 10.0);
+        for i in 0..=n {
+            for j in 0..=n {
+                let (a, b) = (i as f64 / n as f64, j as f64 / n as f64);
                 pts.extend([
                     DVec3::new(a, b, 0.0),
                     DVec3::new(a, b, 1.0),
@@ -739,6 +737,14 @@ mod tests {
                 ]);
             }
         }
+        pts
+    }
+
+    #[test]
+    fn grid_of_coplanar_faces_stays_sound() {
+        // Box faces sampled on a regular grid: many exactly coplanar and
+        // cocircular points, the classic trap for horizon computation.
+        let pts = cube_surface_grid(10);
         let h = Hull::new(&pts);
         check_closed_convex(&h, &pts);
     }
@@ -749,20 +755,7 @@ mod tests {
     #[test]
     fn noisy_coplanar_faces_stay_convex() {
         let mut r = rng(11);
-        let mut pts = Vec::new();
-        for i in 0..=30 {
-            for j in 0..=30 {
-                let (a, b) = (i as f64 / 30.0, j as f64 / 30.0);
-                pts.extend([
-                    DVec3::new(a, b, 0.0),
-                    DVec3::new(a, b, 1.0),
-                    DVec3::new(a, 0.0, b),
-                    DVec3::new(a, 1.0, b),
-                    DVec3::new(0.0, a, b),
-                    DVec3::new(1.0, a, b),
-                ]);
-            }
-        }
+        let mut pts = cube_surface_grid(30);
         for p in pts.iter_mut() {
             *p += DVec3::new(r() - 0.5, r() - 0.5, r() - 0.5) * 1e-5;
         }
