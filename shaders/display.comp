@@ -18,13 +18,6 @@ layout(set = 0, binding = 2, rgba8) uniform image2D output_image;
 #ifdef ENHANCE
 layout(set = 0, binding = 3, r32f) uniform image2D factor_image;
 #endif
-#ifdef HIGHLIGHT
-// One bit per object id: bit (id & 31) of word (id >> 5).
-layout(set = 0, binding = 4, std430) readonly buffer Selection {
-    uint bits[];
-} selection;
-#endif
-
 layout(std430, push_constant) uniform DisplayPush {
     vec4 background;
     vec4 highlight;         // rgb, w: mix amount
@@ -33,18 +26,7 @@ layout(std430, push_constant) uniform DisplayPush {
     uint selection_words;   // words in `selection.bits`
 } pc;
 
-vec3 shade(uint id, vec3 intensity) {
-    vec3 color = (id == 0u) ? pc.background.rgb : intensity;
-#ifdef HIGHLIGHT
-    uint word = id >> 5u;
-    if (id != 0u && word < pc.selection_words && (selection.bits[word] & (1u << (id & 31u))) != 0u) {
-        // The reference object gets a lighter tint than the rest.
-        float amount = (id == pc.reference) ? pc.highlight.w * 0.5 : pc.highlight.w;
-        color = mix(color, pc.highlight.rgb, amount);
-    }
-#endif
-    return color;
-}
+#include "composite.glsl"
 
 void main() {
     ivec2 at = ivec2(gl_GlobalInvocationID.xy);

@@ -42,35 +42,20 @@ float w_at(ivec2 q) {
 }
 
 #ifdef EDGES
-// An edge between two pixels is drawn on the nearer one (larger w), so
-// silhouettes are one pixel wide and sit on the object.
+#include "edge_test.glsl"
+
 float edge_at(ivec2 at, uint id, vec3 n, float w) {
     const ivec2 offsets[4] = ivec2[4](ivec2(1, 0), ivec2(-1, 0), ivec2(0, 1), ivec2(0, -1));
-    float e = 0.0;
+    uint ids[4];
+    vec3 normals[4];
+    float ws[4];
     for (int k = 0; k < 4; k++) {
         ivec2 q = clamped(at + offsets[k]);
-        uint qid = texelFetch(id_texture, q, 0).r;
-        if (qid != id) {
-            if (pc.id_edges != 0u && w >= w_at(q)) {
-                e = 1.0;
-            }
-        } else if (id != 0u) {
-            vec3 qn = texelFetch(normal_texture, q, 0).xyz;
-            if (1.0 - dot(n, qn) > pc.normal_threshold) {
-                e = 1.0;
-            }
-        }
+        ids[k] = texelFetch(id_texture, q, 0).r;
+        normals[k] = texelFetch(normal_texture, q, 0).xyz;
+        ws[k] = w_at(q);
     }
-    // Second differences of w = 1 / distance vanish on every plane, so
-    // tilted flat faces never make depth edges, whatever their depth range.
-    if (id != 0u) {
-        float lap_x = abs(w_at(at - ivec2(1, 0)) + w_at(at + ivec2(1, 0)) - 2.0 * w);
-        float lap_y = abs(w_at(at - ivec2(0, 1)) + w_at(at + ivec2(0, 1)) - 2.0 * w);
-        if (max(lap_x, lap_y) > pc.depth_threshold * w) {
-            e = 1.0;
-        }
-    }
-    return e;
+    return edge_test(id, n, w, ids, normals, ws);
 }
 #endif
 

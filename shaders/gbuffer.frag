@@ -11,15 +11,27 @@ layout(location = 2) in vec3 v_position;
 #endif
 
 // The normal target exists only when normal edges are on; the intensity
-// target holds a colour only when some object is Gooch-shaded.
+// target holds a colour only when some object is Gooch-shaded. Packed
+// (src/render/targets.rs), the normal target holds the id too, and with
+// PACKED_INTENSITY the intensity: then it is the only output. Locations
+// count the targets that exist, in the order intensity, normal, id.
+#ifdef PACKED_INTENSITY
+#define PACKED_NORMALS
+#endif
+#ifndef PACKED_INTENSITY
 #ifdef COLOR
 layout(location = 0) out vec4 out_intensity;
 #else
 layout(location = 0) out float out_intensity;
 #endif
-#ifdef NORMALS
+#endif
+#if defined(NORMALS)
 layout(location = 1) out vec4 out_normal;
 layout(location = 2) out uint out_id;
+#elif defined(PACKED_INTENSITY)
+layout(location = 0) out uvec4 out_normal;
+#elif defined(PACKED_NORMALS)
+layout(location = 1) out uvec4 out_normal;
 #else
 layout(location = 1) out uint out_id;
 #endif
@@ -88,7 +100,7 @@ const vec3 GOOCH_COOL = vec3(0.0, 0.0, 0.4) + 0.2 * vec3(0.75);
 const vec3 GOOCH_WARM = vec3(0.4, 0.4, 0.0) + 0.6 * vec3(0.75);
 
 void main() {
-#if defined(NORMALS) || defined(LIGHTING)
+#if defined(NORMALS) || defined(PACKED_NORMALS) || defined(LIGHTING)
     // Technical models come with inconsistent winding: orient the normal
     // towards the eye instead of trusting gl_FrontFacing.
     float len = length(v_normal);
@@ -147,6 +159,7 @@ void main() {
 #endif
         intensity = mix(obj.level_lo, obj.level_hi, w);
     }
+#ifndef PACKED_INTENSITY
 #ifdef COLOR
 #ifdef GOOCH
     out_intensity = vec4(mix(GOOCH_COOL, GOOCH_WARM, intensity), 1.0);
@@ -156,9 +169,27 @@ void main() {
 #else
     out_intensity = intensity;
 #endif
-
-#ifdef NORMALS
-    out_normal = vec4(n, 0.0);
 #endif
+
+#if defined(NORMALS)
+    out_normal = vec4(n, 0.0);
     out_id = obj.id;
+#elif defined(PACKED_NORMALS)
+    // The intensity's half is truncated, not rounded: that is how lavapipe
+    // converts an R16F target's floats, so the packed copy and the target
+    // hold the same half wherever both exist (on a device that rounds,
+    // they differ by at most one half-ulp, 0.0005 near 1).
+    float packed_intensity = 0.0;
+#ifdef PACKED_INTENSITY
+    packed_intensity = max(intensity, 0.0);
+#endif
+    uint bits = floatBitsToUint(packed_intensity);
+    // Below the smallest normal half, the half is 0; above, dropping 13
+    // mantissa bits and rebiasing the exponent (127 - 15 = 112) truncates.
+    uint half_bits = (packed_intensity < 6.103515625e-05) ? 0u : ((bits >> 13) - (112u << 10));
+    uint nz = packHalf2x16(vec2(n.z, 0.0)) & 0xffffu;
+    out_normal = uvec4(obj.id, packHalf2x16(n.xy), nz | (half_bits << 16), floatBitsToUint(gl_FragCoord.z));
+#else
+    out_id = obj.id;
+#endif
 }

@@ -158,6 +158,7 @@ pub fn render_scene(scene: Scene, mut style: Style, job: &RenderJob) -> Result<R
     let settings = RenderSettings {
         selection: job.selection.clone(),
         label_objects: job.validate,
+        keep_factor: job.read_enhance,
         ..job.settings.clone()
     };
     let mut renderer =
@@ -232,7 +233,7 @@ impl RenderReport {
             "triangles": s.triangles,
             "skipped_primitives": s.skipped_primitives,
             "transfer_functions": self.resolved.transfers.len(),
-            "passes": self.passes.iter().map(|p| json!({"name": p.name, "gpu_ms": p.gpu_ms})).collect::<Vec<_>>(),
+            "passes": self.passes.iter().map(pass_json).collect::<Vec<_>>(),
             "record_ms": self.record_ms,
             "frame_ms": self.frame_ms,
             "images": self.images,
@@ -247,6 +248,19 @@ impl RenderReport {
             },
         })
     }
+}
+
+/// A pass's GPU time, with its dispatches where it times them apart.
+fn pass_json(p: &PassTiming) -> Value {
+    let mut v = json!({"name": p.name, "gpu_ms": p.gpu_ms});
+    if !p.dispatches.is_empty() {
+        v["dispatches"] = p
+            .dispatches
+            .iter()
+            .map(|d| json!({"name": d.name, "gpu_ms": d.gpu_ms}))
+            .collect();
+    }
+    v
 }
 
 /// `projtex info`: counts and per-object bounds.

@@ -43,6 +43,8 @@ enum Command {
 enum BenchCommand {
     /// Error against the f64 reference against GPU time, per way of evaluating the gradient.
     Accuracy(projtex::bench::accuracy::Args),
+    /// Error against GPU time for ways of computing the enhancement pass.
+    Enhance(projtex::bench::enhance::Args),
     /// Oriented-box volume against a thorough reference, and time per 100,000 vertices.
     Obb(projtex::bench::obb::Args),
     /// Frames per second of every shading model on the paper's datasets (its Table 2).
@@ -95,6 +97,10 @@ struct RenderArgs {
     /// A style file's per-object choices still apply on top.
     #[arg(long, value_parser = projtex::shading::ShadingModel::parse)]
     shading: Option<projtex::shading::ShadingModel>,
+    /// How the enhancement pass is computed: runs (default), separate (the
+    /// four-dispatch reference), tile-16x16 or tile-32x8 (shared memory).
+    #[arg(long, value_parser = projtex::render::settings::EnhanceMethod::parse)]
+    enhance: Option<projtex::render::settings::EnhanceMethod>,
     /// Evaluate curve transfer functions in the shader instead of baking them.
     #[arg(long)]
     analytic_curves: bool,
@@ -113,6 +119,7 @@ fn run() -> Result<ExitCode> {
         Command::Bench { which } => {
             match which {
                 BenchCommand::Accuracy(a) => projtex::bench::accuracy::run(&a)?,
+                BenchCommand::Enhance(a) => projtex::bench::enhance::run(&a)?,
                 BenchCommand::Obb(a) => projtex::bench::obb::run(&a)?,
                 BenchCommand::Shading(a) => projtex::bench::shading::run(&a)?,
                 BenchCommand::Overhead(a) => projtex::bench::overhead::run(&a)?,
@@ -170,6 +177,9 @@ fn run() -> Result<ExitCode> {
             };
             let [width, height] = extent(&a, script.as_ref())?;
             let mut settings = projtex::render::RenderSettings::new([width, height]);
+            if let Some(m) = a.enhance {
+                settings.enhance = m;
+            }
             if a.analytic_curves {
                 settings.curves = projtex::render::settings::CurveEval::Analytic;
             }
@@ -217,12 +227,12 @@ fn run() -> Result<ExitCode> {
             }
             if a.timings {
                 eprintln!("{:<10} {:>10}", "pass", "gpu ms");
+                let ms = |t: Option<f64>| t.map_or("n/a".into(), |m| format!("{m:.3}"));
                 for p in &report.passes {
-                    eprintln!(
-                        "{:<10} {:>10}",
-                        p.name,
-                        p.gpu_ms.map_or("n/a".into(), |m| format!("{m:.3}"))
-                    );
+                    eprintln!("{:<10} {:>10}", p.name, ms(p.gpu_ms));
+                    for d in &p.dispatches {
+                        eprintln!("  {:<12} {:>8}", d.name, ms(d.gpu_ms));
+                    }
                 }
                 eprintln!("{:<10} {:>10.3}", "record", report.record_ms);
                 eprintln!("{:<10} {:>10.3}", "frame", report.frame_ms);

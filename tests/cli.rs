@@ -51,10 +51,22 @@ fn engine_json_reports_counts_passes_and_clean_validation() {
         .iter()
         .map(|p| p["name"].as_str().unwrap())
         .collect();
-    assert_eq!(passes, ["gbuffer", "enhance", "display"]);
+    // The display composite is folded into the enhancement's last dispatch.
+    assert_eq!(passes, ["gbuffer", "enhance"]);
     for p in v["passes"].as_array().unwrap() {
         assert!(p["gpu_ms"].as_f64().unwrap() > 0.0);
     }
+    let dispatches: Vec<(&str, f64)> = v["passes"][1]["dispatches"]
+        .as_array()
+        .expect("the enhancement times its dispatches")
+        .iter()
+        .map(|d| (d["name"].as_str().unwrap(), d["gpu_ms"].as_f64().unwrap()))
+        .collect();
+    assert_eq!(
+        dispatches.iter().map(|d| d.0).collect::<Vec<_>>(),
+        ["blur rows", "enhance+display"]
+    );
+    assert!(dispatches.iter().all(|d| d.1 > 0.0), "{dispatches:?}");
     assert!(d.join("engine.png").is_file());
     std::fs::remove_dir_all(&d).ok();
 }

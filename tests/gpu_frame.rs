@@ -83,7 +83,8 @@ fn enhancement_pass_is_skipped_when_off_and_changes_pixels_when_on() {
     assert_validation_clean(&r_on);
     let names = |r: &RenderReport| r.passes.iter().map(|p| p.name).collect::<Vec<_>>();
     assert_eq!(names(&r_off), ["gbuffer", "display"]);
-    assert_eq!(names(&r_on), ["gbuffer", "enhance", "display"]);
+    // The display composite is folded into the enhancement's last dispatch.
+    assert_eq!(names(&r_on), ["gbuffer", "enhance"]);
     assert!(
         r_off.images.iter().all(|n| !n.starts_with("enhance")),
         "{:?}",
@@ -94,7 +95,11 @@ fn enhancement_pass_is_skipped_when_off_and_changes_pixels_when_on() {
         "normals are only for edges: {:?}",
         r_off.images
     );
-    assert!(r_on.images.iter().any(|n| n.starts_with("enhance")));
+    assert!(
+        r_on.images.iter().any(|n| n.contains("packed")),
+        "edges read the packed target: {:?}",
+        r_on.images
+    );
     assert!(
         !r_off.vertex_normals,
         "no edges and no lighting: normals are not uploaded"

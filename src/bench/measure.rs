@@ -8,7 +8,7 @@ use std::io::Write;
 use anyhow::Result;
 
 use crate::camera::Camera;
-use crate::render::{FrameOutput, FrameRequest, PassTiming, Renderer};
+use crate::render::{DispatchTiming, FrameOutput, FrameRequest, PassTiming, Renderer};
 use crate::scene::Scene;
 
 /// One thing to time: a renderer with its scene and camera.
@@ -93,6 +93,8 @@ pub fn interleaved(subjects: &mut [Subject], warmup: u32, frames: u32, label: &s
 pub struct FrameSeries {
     names: Vec<&'static str>,
     per_pass: Vec<Vec<f64>>,
+    /// Per pass, its dispatches' names and times.
+    per_dispatch: Vec<Vec<(&'static str, Vec<f64>)>>,
     gpu: Vec<f64>,
     record: Vec<f64>,
     wall: Vec<f64>,
@@ -105,8 +107,14 @@ impl FrameSeries {
         if measured {
             self.names = out.passes.iter().map(|p| p.name).collect();
             self.per_pass.resize(self.names.len(), Vec::new());
-            for (slot, p) in self.per_pass.iter_mut().zip(&out.passes) {
+            self.per_dispatch.resize(self.names.len(), Vec::new());
+            for ((slot, dispatches), p) in self.per_pass.iter_mut().zip(&mut self.per_dispatch).zip(&out.passes) {
                 slot.extend(p.gpu_ms);
+                dispatches.resize(p.dispatches.len(), ("", Vec::new()));
+                for (d, t) in dispatches.iter_mut().zip(&p.dispatches) {
+                    d.0 = t.name;
+                    d.1.extend(t.gpu_ms);
+                }
             }
             self.gpu.push(out.passes.iter().filter_map(|p| p.gpu_ms).sum());
             self.record.push(out.record_ms);
@@ -121,9 +129,17 @@ impl FrameSeries {
             .names
             .iter()
             .zip(&self.per_pass)
-            .map(|(&name, v)| PassTiming {
+            .zip(&self.per_dispatch)
+            .map(|((&name, v), dispatches)| PassTiming {
                 name,
                 gpu_ms: (!v.is_empty()).then(|| median(v)),
+                dispatches: dispatches
+                    .iter()
+                    .map(|(name, v)| DispatchTiming {
+                        name,
+                        gpu_ms: (!v.is_empty()).then(|| median(v)),
+                    })
+                    .collect(),
             })
             .collect();
         let last = self.last.expect("at least one frame was rendered");

@@ -64,7 +64,7 @@ impl ImageDesc {
             F::R16_SFLOAT | F::D16_UNORM => 2,
             F::R8G8B8A8_UNORM | F::R32_UINT | F::R32_SFLOAT | F::D32_SFLOAT | F::X8_D24_UNORM_PACK32 => 4,
             F::R16G16B16A16_SFLOAT => 8,
-            F::R32G32B32A32_SFLOAT => 16,
+            F::R32G32B32A32_SFLOAT | F::R32G32B32A32_UINT => 16,
             f => {
                 return Err(GpuError::Unsupported(format!(
                     "no texel size is known for format {f:?}"

@@ -11,6 +11,7 @@ use crate::gpu::barrier::Access;
 use crate::gpu::commands::{dispatch_size, CommandContext};
 use crate::gpu::handles::{DescriptorSetLayout, Pipeline, PipelineLayout};
 use crate::gpu::pipeline::{self, Binding, DescriptorSets, DescriptorWrites};
+use crate::gpu::timestamps::PassTimer;
 use crate::gpu::{Device, GpuError, Image, ImageDesc};
 use crate::look::{EdgeSettings, UnsharpSettings};
 use crate::shaders;
@@ -65,6 +66,14 @@ fn storage_image(device: &Arc<Device>, extent: [u32; 2], name: &str) -> Result<I
     )
 }
 
+/// The id target: the separate pass runs on unpacked targets only.
+fn separate_ids(targets: &GBufferTargets) -> &Image {
+    targets
+        .id
+        .as_ref()
+        .expect("the separate enhancement reads an id target")
+}
+
 impl EnhancePass {
     /// `None` when neither edges nor unsharp masking is on: no pipeline, no
     /// image, no dispatch.
@@ -114,7 +123,7 @@ impl EnhancePass {
         let sets = DescriptorSets::new(device, &[(&set_layout, &bindings)], "enhance")?;
         let s = sets.sets[0];
         let mut w = DescriptorWrites::default()
-            .image(s, 0, SAMPLED, targets.id.view, COLOR_READ)
+            .image(s, 0, SAMPLED, separate_ids(targets).view, COLOR_READ)
             .image(s, 2, SAMPLED, targets.depth.view, DEPTH_READ)
             .image(s, 3, STORAGE, factor.view, vk::ImageLayout::GENERAL);
         if edges.enabled {
@@ -153,19 +162,12 @@ impl EnhancePass {
 
     /// Records the pass (Algorithm 1, line 12) over the G-buffer in
     /// `targets`; `factor` is left as written, for its reader to move on.
-    pub fn record(&self, ctx: &CommandContext, targets: &GBufferTargets, depth: DepthFrame) {
+    pub fn record(&self, ctx: &CommandContext, timer: &PassTimer, targets: &GBufferTargets, depth: DepthFrame) {
         let extent = targets.extent;
         let [gx, gy] = dispatch_size(extent);
         if let Some(b) = &self.blur {
-            b.record(ctx, targets, depth);
-            ctx.transition(&b.vertical, Access::ComputeStorageRead);
+            b.record(ctx, timer, targets, depth);
         }
-        ctx.transition(&targets.id, Access::ComputeSampled);
-        if let (true, Some(n)) = (self.edges.enabled, &targets.normal) {
-            ctx.transition(n, Access::ComputeSampled);
-        }
-        ctx.transition(&targets.depth, Access::ComputeSampled);
-        ctx.overwrite(&self.factor, Access::ComputeStorageWrite);
         let push = EnhancePush {
             size: [extent[0] as i32, extent[1] as i32],
             normal_threshold: self.edges.normal_threshold as f32,
@@ -178,13 +180,24 @@ impl EnhancePass {
             inv_scale: depth.inv_scale,
             id_edges: self.edges.object_id as u32,
         };
-        ctx.dispatch(
-            &self.pipeline,
-            &self.layout,
-            &self.sets.sets,
-            bytemuck::bytes_of(&push),
-            [gx, gy, 1],
-        );
+        timer.dispatch(ctx.cmd, "combine", || {
+            if let Some(b) = &self.blur {
+                ctx.transition(&b.vertical, Access::ComputeStorageRead);
+            }
+            ctx.transition(separate_ids(targets), Access::ComputeSampled);
+            if let (true, Some(n)) = (self.edges.enabled, &targets.normal) {
+                ctx.transition(n, Access::ComputeSampled);
+            }
+            ctx.transition(&targets.depth, Access::ComputeSampled);
+            ctx.overwrite(&self.factor, Access::ComputeStorageWrite);
+            ctx.dispatch(
+                &self.pipeline,
+                &self.layout,
+                &self.sets.sets,
+                bytemuck::bytes_of(&push),
+                [gx, gy, 1],
+            )
+        });
     }
 }
 
@@ -234,7 +247,7 @@ impl Blur {
         })
     }
 
-    fn record(&self, ctx: &CommandContext, targets: &GBufferTargets, depth: DepthFrame) {
+    fn record(&self, ctx: &CommandContext, timer: &PassTimer, targets: &GBufferTargets, depth: DepthFrame) {
         let extent = targets.extent;
         let [gx, gy] = dispatch_size(extent);
         let sigma = self.settings.sigma as f32;
@@ -257,6 +270,7 @@ impl Blur {
                 (&targets.depth, Access::ComputeSampled),
                 &self.horizontal,
                 [1, 0],
+                "blur x",
             ),
             (
                 &self.from_image,
@@ -265,19 +279,22 @@ impl Blur {
                 (&self.horizontal, Access::ComputeStorageRead),
                 &self.vertical,
                 [0, 1],
+                "blur y",
             ),
         ];
-        for (pipe, layout, set, (src, read), dst, axis) in passes {
+        for (pipe, layout, set, (src, read), dst, axis, name) in passes {
             push.axis = axis;
-            ctx.transition(src, read);
-            ctx.overwrite(dst, Access::ComputeStorageWrite);
-            ctx.dispatch(
-                pipe,
-                layout,
-                &self.sets.sets[set..=set],
-                bytemuck::bytes_of(&push),
-                [gx, gy, 1],
-            );
+            timer.dispatch(ctx.cmd, name, || {
+                ctx.transition(src, read);
+                ctx.overwrite(dst, Access::ComputeStorageWrite);
+                ctx.dispatch(
+                    pipe,
+                    layout,
+                    &self.sets.sets[set..=set],
+                    bytemuck::bytes_of(&push),
+                    [gx, gy, 1],
+                )
+            });
         }
     }
 }

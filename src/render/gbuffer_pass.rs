@@ -16,7 +16,7 @@ use crate::shading::ShadingModel;
 
 use super::geometry::Geometry;
 use super::gpu_types::ObjectPush;
-use super::targets::GBufferTargets;
+use super::targets::{GBufferTargets, ID_FORMAT, PACKED_NORMAL_FORMAT};
 use super::transfer_array::TransferArray;
 use crate::camera::DepthConvention;
 
@@ -28,7 +28,6 @@ pub struct GBufferPass {
     layout: PipelineLayout,
     sets: DescriptorSets,
     _set_layout: DescriptorSetLayout,
-    color_count: usize,
     extent: [u32; 2],
     clear_depth: f32,
     device: Arc<Device>,
@@ -79,7 +78,7 @@ impl GBufferPass {
             features.paper_listing,
             features.depth,
         );
-        let normals = targets.normal.is_some();
+        let normals = targets.normal.is_some() && !targets.packed_normals();
         let pass = create_render_pass(device, targets)?;
         let framebuffer = pass.framebuffer(device, &targets.attachments(), targets.extent, "gbuffer framebuffer")?;
 
@@ -135,6 +134,11 @@ impl GBufferPass {
             let mut defines = shaders::features(&[
                 ("TRANSFER", transfer.is_some()),
                 ("NORMALS", normals),
+                (
+                    "PACKED_NORMALS",
+                    targets.packed_normals() && targets.intensity.is_some(),
+                ),
+                ("PACKED_INTENSITY", targets.intensity.is_none()),
                 ("PAPER_LISTING", paper_listing),
                 ("ANALYTIC_CURVE", curves.is_some()),
                 ("COLOR", color),
@@ -157,7 +161,6 @@ impl GBufferPass {
                 create_pipeline(device, &pass, &layout, &shaders, targets, depth, &name)?,
             ));
         }
-        let color_count = targets.colors().len();
         Ok(Self {
             pass,
             framebuffer,
@@ -165,7 +168,6 @@ impl GBufferPass {
             layout,
             sets,
             _set_layout: set_layout,
-            color_count,
             extent: targets.extent,
             clear_depth: match depth {
                 DepthConvention::Reverse => 0.0,
@@ -200,17 +202,25 @@ impl GBufferPass {
             )));
         }
         let extent = self.extent;
-        let mut clears = vec![vk::ClearValue {
-            color: vk::ClearColorValue { float32: [0.0; 4] },
-        }];
-        if self.color_count == 3 {
-            clears.push(vk::ClearValue {
-                color: vk::ClearColorValue { float32: [0.0; 4] },
-            });
-        }
-        clears.push(vk::ClearValue {
-            color: vk::ClearColorValue { uint32: [0; 4] },
-        });
+        let mut clears: Vec<vk::ClearValue> = targets
+            .colors()
+            .iter()
+            .map(|image| match image.desc.format {
+                // The packed target keeps the depth's bits in w, so a
+                // background texel holds the cleared depth there.
+                PACKED_NORMAL_FORMAT => vk::ClearValue {
+                    color: vk::ClearColorValue {
+                        uint32: [0, 0, 0, self.clear_depth.to_bits()],
+                    },
+                },
+                ID_FORMAT => vk::ClearValue {
+                    color: vk::ClearColorValue { uint32: [0; 4] },
+                },
+                _ => vk::ClearValue {
+                    color: vk::ClearColorValue { float32: [0.0; 4] },
+                },
+            })
+            .collect();
         clears.push(vk::ClearValue {
             depth_stencil: vk::ClearDepthStencilValue {
                 depth: self.clear_depth,

@@ -128,6 +128,30 @@ pub struct DisplayPush {
     pub selection_words: u32,
 }
 
+/// `FusedPush` in shaders/enhance_fused.comp (std430): the display
+/// composite's block, then the enhancement's.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct FusedPush {
+    pub display: DisplayPush,
+    pub normal_threshold: f32,
+    pub depth_threshold: f32,
+    pub strength: f32,
+    pub lambda: f32,
+    pub w_scale: f32,
+    pub w_bias: f32,
+    pub far: f32,
+    pub inv_scale: f32,
+    pub id_edges: u32,
+    pub sigma: f32,
+    /// ceil(3σ), at most [`FUSED_MAX_RADIUS`].
+    pub radius: i32,
+}
+
+/// `MAX_RADIUS` in shaders/enhance_fused.comp: the blur apron its shared
+/// tile holds.
+pub const FUSED_MAX_RADIUS: i32 = 16;
+
 const _: () = {
     assert!(size_of::<CameraUniform>() == 112);
     assert!(size_of::<ObjectPush>() == 112);
@@ -149,4 +173,8 @@ const _: () = {
     assert!(offset_of!(DisplayPush, size) == 32);
     assert!(offset_of!(DisplayPush, reference) == 40);
     assert!(offset_of!(DisplayPush, selection_words) == 44);
+    assert!(size_of::<FusedPush>() == 92);
+    assert!(size_of::<FusedPush>() <= MAX_PUSH_CONSTANT_BYTES);
+    assert!(offset_of!(FusedPush, normal_threshold) == 48);
+    assert!(offset_of!(FusedPush, radius) == 88);
 };

@@ -2,6 +2,7 @@
 //! display pass, each in its own file, tied together by `renderer.rs`.
 
 pub mod display_pass;
+pub mod enhance_fused;
 pub mod enhance_pass;
 pub mod gbuffer_pass;
 pub mod geometry;
@@ -15,5 +16,5 @@ pub mod targets;
 pub mod transfer_array;
 pub mod transfer_plan;
 
-pub use renderer::{FrameOutput, FrameRequest, PassTiming, Renderer};
+pub use renderer::{DispatchTiming, FrameOutput, FrameRequest, PassTiming, Renderer};
 pub use settings::RenderSettings;

@@ -12,7 +12,7 @@ use crate::gpu::commands::CommandContext;
 use crate::gpu::{Buffer, BufferDesc, Device, GpuError, Image};
 
 use super::half::f16_to_f32;
-use super::targets::GBufferTargets;
+use super::targets::{GBufferTargets, ID_FORMAT, PACKED_NORMAL_FORMAT};
 
 /// What to read back after a frame.
 #[derive(Clone, Copy, Debug, Default)]
@@ -77,8 +77,8 @@ impl Readbacks {
         let t = images.targets;
         Ok(Self {
             output: buffer_for(device, images.output)?,
-            intensity: buffer_for(device, &t.intensity)?,
-            ids: buffer_for(device, &t.id)?,
+            intensity: buffer_for(device, t.intensity_image())?,
+            ids: buffer_for(device, t.id_image())?,
             depth: buffer_for(device, &t.depth)?,
             factor: images.factor.map(|f| buffer_for(device, f)).transpose()?,
         })
@@ -93,8 +93,8 @@ impl Readbacks {
             whole(images.output, &self.output)?;
         }
         if req.gbuffer {
-            whole(&t.intensity, &self.intensity)?;
-            whole(&t.id, &self.ids)?;
+            whole(t.intensity_image(), &self.intensity)?;
+            whole(t.id_image(), &self.ids)?;
             whole(&t.depth, &self.depth)?;
         }
         if req.enhance {
@@ -137,12 +137,12 @@ impl Readbacks {
         if req.gbuffer {
             let g = GBufferReadback {
                 extent: t.extent,
-                intensity: decode_intensity(t.intensity.desc.format, self.intensity.mapped())?,
-                ids: words(self.ids.mapped()).collect(),
+                intensity: decode_intensity(t.intensity_image().desc.format, self.intensity.mapped())?,
+                ids: decode_ids(t.id_image().desc.format, self.ids.mapped())?,
                 depth: words(self.depth.mapped()).map(f32::from_bits).collect(),
             };
-            per_pixel(g.intensity.len(), &t.intensity)?;
-            per_pixel(g.ids.len(), &t.id)?;
+            per_pixel(g.intensity.len(), t.intensity_image())?;
+            per_pixel(g.ids.len(), t.id_image())?;
             per_pixel(g.depth.len(), &t.depth)?;
             frame.gbuffer = Some(g);
         }
@@ -162,9 +162,20 @@ pub fn words(bytes: &[u8]) -> impl Iterator<Item = u32> + '_ {
         .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
 }
 
+/// The object id per pixel, from the id target or the packed one (its x).
+pub fn decode_ids(format: vk::Format, bytes: &[u8]) -> Result<Vec<u32>, GpuError> {
+    match format {
+        ID_FORMAT => Ok(words(bytes).collect()),
+        PACKED_NORMAL_FORMAT => Ok(words(bytes).step_by(4).collect()),
+        f => Err(GpuError::Unsupported(format!(
+            "no id decoding is known for format {f:?}"
+        ))),
+    }
+}
+
 /// The intensity target's value per pixel. Colour targets give their red
 /// channel: gray objects have r = g = b, and only those are compared with
-/// the reference.
+/// the reference. The packed target holds it as the high half of z.
 pub fn decode_intensity(format: vk::Format, bytes: &[u8]) -> Result<Vec<f32>, GpuError> {
     let unorm8 = |c: &[u8]| c[0] as f32 / 255.0;
     let half = |c: &[u8]| f16_to_f32(u16::from_le_bytes([c[0], c[1]]));
@@ -173,6 +184,7 @@ pub fn decode_intensity(format: vk::Format, bytes: &[u8]) -> Result<Vec<f32>, Gp
         vk::Format::R8G8B8A8_UNORM => bytes.chunks_exact(4).map(unorm8).collect(),
         vk::Format::R16_SFLOAT => bytes.chunks_exact(2).map(half).collect(),
         vk::Format::R16G16B16A16_SFLOAT => bytes.chunks_exact(8).map(half).collect(),
+        PACKED_NORMAL_FORMAT => bytes.chunks_exact(16).map(|c| half(&c[10..12])).collect(),
         f => {
             return Err(GpuError::Unsupported(format!(
                 "no intensity decoding is known for format {f:?}"
@@ -226,6 +238,17 @@ mod tests {
             decode_intensity(vk::Format::R16G16B16A16_SFLOAT, &rgba16).unwrap(),
             [1.0, 0.5]
         );
+    }
+
+    #[test]
+    fn packed_texels_decode_id_and_intensity() {
+        // id 7, normal halves, z = (n.z, intensity 0.5), depth bits.
+        let texel: Vec<u8> = [7u32, 0x3c00_3c00, 0x3800_0000, 0.25f32.to_bits()]
+            .iter()
+            .flat_map(|w| w.to_le_bytes())
+            .collect();
+        assert_eq!(decode_ids(PACKED_NORMAL_FORMAT, &texel).unwrap(), [7]);
+        assert_eq!(decode_intensity(PACKED_NORMAL_FORMAT, &texel).unwrap(), [0.5]);
     }
 
     #[test]

@@ -16,7 +16,8 @@ use crate::look::{DisplaySettings, FeatureSet, Look, Resolved};
 use crate::scene::Scene;
 use crate::transfer::TransferFn;
 
-use super::display_pass::DisplayPass;
+use super::display_pass::{DisplayPass, Enhancement};
+use super::enhance_fused::{FusedEnhancement, FusedForm};
 use super::enhance_pass::{DepthFrame, EnhancePass};
 use super::gbuffer_pass::{draw_order, DrawList, GBufferFeatures, GBufferPass};
 use super::geometry::Geometry;
@@ -26,8 +27,8 @@ use super::gpu_types::{
 };
 use super::readback::{FrameImages, HostFrame, Readbacks};
 pub use super::readback::{FrameRequest, GBufferReadback};
-use super::settings::{Origin, RenderSettings, Selection};
-use super::targets::GBufferTargets;
+use super::settings::{EnhanceMethod, Origin, RenderSettings, Selection};
+use super::targets::{GBufferTargets, NormalTarget};
 use super::transfer_array::TransferArray;
 use super::transfer_plan::{ShadeMode, TransferPlan};
 use crate::math::gradient::Formula;
@@ -38,6 +39,16 @@ use glam::DVec3;
 pub struct PassTiming {
     pub name: &'static str,
     /// From GPU timestamps; `None` where the queue has none.
+    pub gpu_ms: Option<f64>,
+    /// The pass's dispatches, each timed on its own, where it has several
+    /// (the enhancement pass); empty otherwise.
+    pub dispatches: Vec<DispatchTiming>,
+}
+
+/// One dispatch inside a pass.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DispatchTiming {
+    pub name: &'static str,
     pub gpu_ms: Option<f64>,
 }
 
@@ -66,7 +77,10 @@ pub struct Renderer {
     origin: DVec3,
     targets: GBufferTargets,
     gbuffer: GBufferPass,
+    /// The separate enhancement pass; `None` when it is off or fused.
     enhance: Option<EnhancePass>,
+    /// The fused enhancement's settings, which the display pass computes.
+    fused: Option<FusedEnhancement>,
     display: DisplayPass,
     readbacks: Option<Readbacks>,
     pushes: Vec<ObjectPush>,
@@ -149,6 +163,33 @@ fn camera_uniform(camera: &Camera, origin: DVec3, extent: [u32; 2]) -> CameraUni
     }
 }
 
+/// The fused enhancement, where the look has an enhancement, the settings
+/// ask for the fused form and it can do what the look asks.
+fn fused_enhancement(look: &Look, settings: &RenderSettings) -> Option<FusedEnhancement> {
+    let form = match settings.enhance {
+        EnhanceMethod::Runs => FusedForm::Runs,
+        EnhanceMethod::SharedTile(t) => FusedForm::SharedTile(t),
+        EnhanceMethod::Separate => return None,
+    };
+    let fused = FusedEnhancement {
+        edges: look.edges,
+        unsharp: look.unsharp,
+        form,
+        keep_factor: settings.keep_factor,
+    };
+    let on = look.edges.enabled || look.unsharp.enabled;
+    (on && fused.fits(settings.samples)).then_some(fused)
+}
+
+/// What the display pass multiplies in.
+fn enhancement(fused: Option<FusedEnhancement>, separate: Option<&EnhancePass>) -> Enhancement<'_> {
+    match (fused, separate) {
+        (Some(f), _) => Enhancement::Fused(f),
+        (None, Some(e)) => Enhancement::Factor(&e.factor),
+        (None, None) => Enhancement::None,
+    }
+}
+
 /// Depth in the terms of this camera and scene, for the enhancement pass.
 fn depth_frame(scene: &Scene, camera: &Camera) -> DepthFrame {
     let (w_scale, w_bias) = camera.inverse_distance_params();
@@ -177,7 +218,8 @@ impl Renderer {
             )));
         }
         let ctx = CommandContext::new(device, "frame commands")?;
-        let timer = PassTimer::new(device, 3)?;
+        // The three passes and up to four dispatches inside the enhancement.
+        let timer = PassTimer::new(device, 7)?;
         let origin = match settings.origin {
             Origin::SceneCentre => scene.centre,
             Origin::World => DVec3::ZERO,
@@ -217,10 +259,18 @@ impl Renderer {
             .features
             .iter()
             .any(|f| f.gradient.formula == Formula::PaperListing);
+        let fused = fused_enhancement(look, &settings);
+        // The run form reads the edge test's inputs packed in one texel.
+        let normals = look.edges.enabled.then_some(match fused {
+            Some(FusedEnhancement {
+                form: FusedForm::Runs, ..
+            }) => NormalTarget::Packed,
+            _ => NormalTarget::Float16,
+        });
         let targets = GBufferTargets::new(
             device,
             settings.extent,
-            look.edges.enabled,
+            normals,
             settings.intensity,
             models_in_use.contains(&ShadingModel::Gooch),
             settings.samples,
@@ -238,12 +288,15 @@ impl Renderer {
                 vertex_normals,
             },
         )?;
-        let enhance = EnhancePass::new(device, &targets, look.edges, look.unsharp)?;
+        let enhance = match fused {
+            Some(_) => None,
+            None => EnhancePass::new(device, &targets, look.edges, look.unsharp)?,
+        };
         let max_id = scene.objects.len() as u32;
         let display = DisplayPass::new(
             device,
             &targets,
-            enhance.as_ref().map(|e| &e.factor),
+            enhancement(fused, enhance.as_ref()),
             &look.display,
             &settings.selection,
             max_id,
@@ -261,6 +314,7 @@ impl Renderer {
             targets,
             gbuffer,
             enhance,
+            fused,
             display,
             readbacks: None,
             pushes,
@@ -306,8 +360,16 @@ impl Renderer {
         if let Some(e) = &self.enhance {
             v.extend(e.images());
         }
-        v.push(&self.display.output);
+        v.extend(self.display.images());
         v
+    }
+
+    /// The enhancement factor image, where the frame keeps one.
+    fn factor(&self) -> Option<&Image> {
+        match &self.enhance {
+            Some(e) => Some(&e.factor),
+            None => self.display.factor(),
+        }
     }
 
     /// Bytes of scene geometry uploaded (once, at creation).
@@ -321,7 +383,7 @@ impl Renderer {
     }
 
     pub fn enhance_enabled(&self) -> bool {
-        self.enhance.is_some()
+        self.enhance.is_some() || self.fused.is_some()
     }
 
     pub fn transfer_array(&self) -> Option<&TransferArray> {
@@ -344,7 +406,7 @@ impl Renderer {
         FrameImages {
             targets: &self.targets,
             output: &self.display.output,
-            factor: self.enhance.as_ref().map(|e| &e.factor),
+            factor: self.factor(),
         }
     }
 
@@ -372,9 +434,17 @@ impl Renderer {
         let submit_wait_ms = t1.elapsed().as_secs_f64() * 1e3;
         let passes = self
             .timer
-            .read()?
+            .read_passes()?
             .into_iter()
-            .map(|(name, gpu_ms)| PassTiming { name, gpu_ms })
+            .map(|p| PassTiming {
+                name: p.name,
+                gpu_ms: p.ms,
+                dispatches: p
+                    .dispatches
+                    .into_iter()
+                    .map(|(name, gpu_ms)| DispatchTiming { name, gpu_ms })
+                    .collect(),
+            })
             .collect();
         let host = match &self.readbacks {
             Some(rb) if req.any() => rb.read(&self.frame_images(), req)?,
@@ -402,9 +472,9 @@ impl Renderer {
                 "multisampled G-buffers cannot be read back".into(),
             ));
         }
-        if req.enhance && self.enhance.is_none() {
+        if req.enhance && self.factor().is_none() {
             return Err(GpuError::Unsupported(
-                "the enhancement pass is off: no factor to read back".into(),
+                "no enhancement factor to read back: the enhancement pass is off, or fused without keep_factor".into(),
             ));
         }
         Ok(())
@@ -432,14 +502,16 @@ impl Renderer {
             visible: &self.visible,
         };
         let (gbuffer, geometry, labels) = (&self.gbuffer, &self.geometry, self.settings.label_objects);
-        let timer = &mut self.timer;
+        let timer = &self.timer;
         timer.reset(cmd);
         timer.pass(cmd, "gbuffer", || gbuffer.record(cmd, targets, geometry, &list, labels))?;
         if let Some(e) = &self.enhance {
-            timer.pass(cmd, "enhance", || e.record(ctx, targets, depth));
+            timer.pass(cmd, "enhance", || e.record(ctx, timer, targets, depth));
         }
         let factor = self.enhance.as_ref().map(|e| &e.factor);
-        timer.pass(cmd, "display", || self.display.record(ctx, targets, factor));
+        // Fused, the display dispatch is the enhancement pass.
+        let name = if self.fused.is_some() { "enhance" } else { "display" };
+        timer.pass(cmd, name, || self.display.record(ctx, timer, targets, factor, depth));
         Ok(())
     }
 }
@@ -543,7 +615,7 @@ impl Renderer {
             self.display = DisplayPass::new(
                 &self.device,
                 &self.targets,
-                self.enhance.as_ref().map(|e| &e.factor),
+                enhancement(self.fused, self.enhance.as_ref()),
                 display,
                 selection,
                 self.pushes.len() as u32,
@@ -569,7 +641,7 @@ impl Renderer {
                 "multisampled object ids cannot be read back".into(),
             ));
         }
-        let id = &self.targets.id;
+        let id = self.targets.id_image();
         // An id target that no submitted frame has written holds nothing.
         if id.last_access() == Access::Nothing {
             return Err(GpuError::Unsupported("no frame has been rendered to pick from".into()));
@@ -586,7 +658,7 @@ impl Renderer {
             id.forget_access();
             return Err(e);
         }
-        Ok(super::readback::words(buf.mapped()).collect())
+        super::readback::decode_ids(id.desc.format, buf.mapped())
     }
 
     pub fn upload_stats(&self) -> UploadStats {

@@ -35,6 +35,85 @@ pub enum CurveEval {
     Analytic,
 }
 
+/// Workgroup shape of the fused enhancement: the pixels of one shared tile.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Tile {
+    #[default]
+    T16x16,
+    T32x8,
+    T8x8,
+    T64x4,
+}
+
+impl Tile {
+    pub fn size(self) -> [u32; 2] {
+        match self {
+            Tile::T16x16 => [16, 16],
+            Tile::T32x8 => [32, 8],
+            Tile::T8x8 => [8, 8],
+            Tile::T64x4 => [64, 4],
+        }
+    }
+
+    /// The shader define that selects it (none for the default).
+    pub fn define(self) -> Option<&'static str> {
+        match self {
+            Tile::T16x16 => None,
+            Tile::T32x8 => Some("TILE_32X8"),
+            Tile::T8x8 => Some("TILE_8X8"),
+            Tile::T64x4 => Some("TILE_64X4"),
+        }
+    }
+}
+
+/// How the enhancement pass is computed where the style turns it on. All
+/// give the same image (tests/enhance_paths.rs).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum EnhanceMethod {
+    /// The edge test, the vertical blur and the display composite in one
+    /// dispatch after a horizontal blur, each walking runs of pixels with a
+    /// sliding window (src/render/enhance_fused.rs). With MSAA the renderer
+    /// uses [`EnhanceMethod::Separate`].
+    #[default]
+    Runs,
+    /// Everything in one dispatch over shared-memory tiles of this shape;
+    /// with MSAA or a blur wider than the tile's apron, `Separate`.
+    SharedTile(Tile),
+    /// Horizontal blur, vertical blur and the edge test with the combine,
+    /// then the display pass: four dispatches, each through images. The
+    /// reference the other forms are measured against.
+    Separate,
+}
+
+impl EnhanceMethod {
+    /// Its name on the command line.
+    pub fn name(self) -> String {
+        match self {
+            EnhanceMethod::Runs => "runs".into(),
+            EnhanceMethod::Separate => "separate".into(),
+            EnhanceMethod::SharedTile(t) => {
+                let [x, y] = t.size();
+                format!("tile-{x}x{y}")
+            }
+        }
+    }
+
+    pub fn parse(s: &str) -> Result<Self, String> {
+        let all = [
+            EnhanceMethod::Runs,
+            EnhanceMethod::Separate,
+            EnhanceMethod::SharedTile(Tile::T16x16),
+            EnhanceMethod::SharedTile(Tile::T32x8),
+            EnhanceMethod::SharedTile(Tile::T8x8),
+            EnhanceMethod::SharedTile(Tile::T64x4),
+        ];
+        all.into_iter().find(|m| m.name() == s).ok_or_else(|| {
+            let names: Vec<String> = all.iter().map(|m| m.name()).collect();
+            format!("unknown enhancement method {s:?}: one of {}", names.join(", "))
+        })
+    }
+}
+
 /// What positions are stored relative to on the GPU.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Origin {
@@ -84,6 +163,11 @@ pub struct RenderSettings {
     pub samples: u32,
     pub origin: Origin,
     pub depth: DepthConvention,
+    pub enhance: EnhanceMethod,
+    /// Keep the enhancement factor in an image of its own, so that frames
+    /// can read it back (tests count darkened pixels with it). The fused
+    /// enhancement needs no such image otherwise.
+    pub keep_factor: bool,
 }
 
 impl RenderSettings {
@@ -98,6 +182,8 @@ impl RenderSettings {
             samples: 1,
             origin: Origin::default(),
             depth: DepthConvention::default(),
+            enhance: EnhanceMethod::default(),
+            keep_factor: false,
         }
     }
 }

@@ -1,5 +1,8 @@
 //! The G-buffer's render targets. The normal target exists only when the
-//! enhancement pass looks at normals.
+//! enhancement pass looks at normals. Packed (the run form of the
+//! enhancement), it also holds the id, the depth's bits and, where the
+//! intensity is one half float, the intensity: then it is the only colour
+//! target, and the separate id and intensity targets do not exist.
 
 use std::sync::Arc;
 
@@ -10,6 +13,20 @@ use crate::gpu::{Device, GpuError, Image, ImageDesc};
 use super::settings::IntensityFormat;
 
 pub const NORMAL_FORMAT: vk::Format = vk::Format::R16G16B16A16_SFLOAT;
+/// The packed target: x the id, y the normal's x and y as halves, z the
+/// normal's z and the intensity as halves (low, high), w the depth's bits
+/// (shaders/gbuffer.frag, `PACKED_NORMALS`).
+pub const PACKED_NORMAL_FORMAT: vk::Format = vk::Format::R32G32B32A32_UINT;
+
+/// What the normal target holds, where edges need one.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NormalTarget {
+    /// The normal alone (RGBA16F).
+    Float16,
+    /// Everything the edge test reads of a pixel in one texel, so that it
+    /// fetches each neighbour once (the run form of the enhancement).
+    Packed,
+}
 pub const ID_FORMAT: vk::Format = vk::Format::R32_UINT;
 pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
 
@@ -25,9 +42,11 @@ pub fn intensity_format(f: IntensityFormat, color: bool) -> vk::Format {
 }
 
 pub struct GBufferTargets {
-    pub intensity: Image,
+    /// Absent where the packed normal target holds the intensity.
+    pub intensity: Option<Image>,
     pub normal: Option<Image>,
-    pub id: Image,
+    /// Absent where the packed normal target holds the ids.
+    pub id: Option<Image>,
     pub depth: Image,
     pub extent: [u32; 2],
     pub samples: vk::SampleCountFlags,
@@ -37,7 +56,7 @@ impl GBufferTargets {
     pub fn new(
         device: &Arc<Device>,
         extent: [u32; 2],
-        normals: bool,
+        normals: Option<NormalTarget>,
         intensity: IntensityFormat,
         color: bool,
         samples: u32,
@@ -61,44 +80,79 @@ impl GBufferTargets {
             ..ImageDesc::new_2d(format, extent, usage)
         };
         let depth_usage = vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT | vk::ImageUsageFlags::SAMPLED | copy;
+        let packed = normals == Some(NormalTarget::Packed);
+        // A colour or 8-bit intensity does not fit the packed target's half.
+        let packed_intensity = packed && !color && intensity == IntensityFormat::Float16;
+        let image = |format, usage, name| Image::new(device, desc(format, usage), name);
         Ok(Self {
-            intensity: Image::new(
-                device,
-                desc(intensity_format(intensity, color), attachment | copy),
-                "gbuffer intensity",
-            )?,
-            normal: if normals {
-                Some(Image::new(device, desc(NORMAL_FORMAT, attachment), "gbuffer normal")?)
-            } else {
-                None
+            intensity: match packed_intensity {
+                true => None,
+                false => Some(image(
+                    intensity_format(intensity, color),
+                    attachment | copy,
+                    "gbuffer intensity",
+                )?),
             },
-            id: Image::new(device, desc(ID_FORMAT, attachment | copy), "gbuffer object id")?,
-            depth: Image::new(device, desc(DEPTH_FORMAT, depth_usage), "gbuffer depth")?,
+            normal: match normals {
+                Some(NormalTarget::Float16) => Some(image(NORMAL_FORMAT, attachment, "gbuffer normal")?),
+                Some(NormalTarget::Packed) => Some(image(PACKED_NORMAL_FORMAT, attachment | copy, "gbuffer packed")?),
+                None => None,
+            },
+            id: match packed {
+                true => None,
+                false => Some(image(ID_FORMAT, attachment | copy, "gbuffer object id")?),
+            },
+            depth: image(DEPTH_FORMAT, depth_usage, "gbuffer depth")?,
             extent,
             samples,
         })
     }
 
+    /// The image that holds the intensity: its own target, or the packed one.
+    pub fn intensity_image(&self) -> &Image {
+        self.intensity
+            .as_ref()
+            .or(self.normal.as_ref())
+            .expect("a target holds the intensity")
+    }
+
+    /// The image that holds the object ids: their own target, or the packed one.
+    pub fn id_image(&self) -> &Image {
+        self.id
+            .as_ref()
+            .or(self.normal.as_ref())
+            .expect("a target holds the ids")
+    }
+
     /// Whether the intensity target holds colours.
     pub fn color(&self) -> bool {
-        matches!(
-            self.intensity.desc.format,
-            vk::Format::R16G16B16A16_SFLOAT | vk::Format::R8G8B8A8_UNORM
-        )
+        self.intensity.as_ref().is_some_and(|i| {
+            matches!(
+                i.desc.format,
+                vk::Format::R16G16B16A16_SFLOAT | vk::Format::R8G8B8A8_UNORM
+            )
+        })
+    }
+
+    /// Whether the normal target is the packed edge target.
+    pub fn packed_normals(&self) -> bool {
+        self.normal
+            .as_ref()
+            .is_some_and(|n| n.desc.format == PACKED_NORMAL_FORMAT)
     }
 
     pub fn multisampled(&self) -> bool {
         self.samples != vk::SampleCountFlags::TYPE_1
     }
 
-    /// Colour targets in attachment order: intensity, [normal], id.
+    /// Colour targets in attachment order: those of intensity, normal
+    /// and id that exist (the shader's output locations, in
+    /// shaders/gbuffer.frag, follow the same order).
     pub fn colors(&self) -> Vec<&Image> {
-        let mut v = vec![&self.intensity];
-        if let Some(n) = &self.normal {
-            v.push(n);
-        }
-        v.push(&self.id);
-        v
+        [&self.intensity, &self.normal, &self.id]
+            .into_iter()
+            .flatten()
+            .collect()
     }
 
     /// Every target in attachment order: the colours, then depth.

@@ -1,0 +1,231 @@
+//! `projtex bench enhance`: error against run time for ways of computing
+//! the enhancement pass. The separate full-resolution pass (blur x, blur y,
+//! edge test and combine, display) is the reference; each candidate renders
+//! the same frame, and its final 8-bit image is compared with the
+//! reference's, pixel by pixel. GPU times come from interleaved frames, so
+//! every candidate of a scene sees the same load.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use serde_json::json;
+
+use super::measure::{interleaved, Subject};
+use crate::app::load_scene;
+use crate::camera::{default_camera, Orbit};
+use crate::gpu::{Device, Instance};
+use crate::render::settings::{EnhanceMethod, Tile};
+use crate::render::{FrameRequest, RenderSettings, Renderer};
+use crate::scene::Scene;
+use crate::style::Style;
+
+#[derive(clap::Args, Debug, Clone)]
+pub struct Args {
+    #[command(flatten)]
+    pub common: super::Common,
+    /// Measured frames per candidate (after two warm-up frames).
+    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..))]
+    pub frames: u32,
+    /// Only the built-in assembly at 1024×768 (no shared models needed).
+    #[arg(long)]
+    pub builtin_only: bool,
+    /// Turn edges off in every candidate and the reference.
+    #[arg(long)]
+    pub no_edges: bool,
+    /// Turn unsharp masking off in every candidate and the reference.
+    #[arg(long)]
+    pub no_unsharp: bool,
+}
+
+/// One way of computing the enhancement.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Candidate {
+    pub name: &'static str,
+    /// `None`: the enhancement off, for the cost of the display pass alone.
+    pub method: Option<EnhanceMethod>,
+}
+
+pub const CANDIDATES: &[Candidate] = &[
+    Candidate {
+        name: "separate (reference)",
+        method: Some(EnhanceMethod::Separate),
+    },
+    Candidate {
+        name: "runs",
+        method: Some(EnhanceMethod::Runs),
+    },
+    Candidate {
+        name: "shared tile 16x16",
+        method: Some(EnhanceMethod::SharedTile(Tile::T16x16)),
+    },
+    Candidate {
+        name: "shared tile 32x8",
+        method: Some(EnhanceMethod::SharedTile(Tile::T32x8)),
+    },
+    Candidate {
+        name: "enhancement off",
+        method: None,
+    },
+];
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Row {
+    pub scene: String,
+    pub width: u32,
+    pub height: u32,
+    pub candidate: &'static str,
+    /// Largest channel difference from the reference, in 1/255.
+    pub max_error: u8,
+    /// Share of pixels with a channel more than 1/255 off.
+    pub over_one: f64,
+    /// Share of pixels that differ at all.
+    pub differ: f64,
+    pub gbuffer_ms: f64,
+    /// Everything after the G-buffer: enhancement and display.
+    pub after_gbuffer_ms: f64,
+    pub frame_ms: f64,
+}
+
+/// (max channel difference, share > 1, share ≠) of `b` against `a`.
+pub fn compare(a: &image::RgbaImage, b: &image::RgbaImage) -> (u8, f64, f64) {
+    let (mut max, mut over, mut differ) = (0u8, 0usize, 0usize);
+    for (p, q) in a.pixels().zip(b.pixels()) {
+        let d = p.0.iter().zip(q.0).map(|(x, y)| x.abs_diff(y)).max().unwrap_or(0);
+        max = max.max(d);
+        over += usize::from(d > 1);
+        differ += usize::from(d > 0);
+    }
+    let n = (a.width() * a.height()).max(1) as f64;
+    (max, over as f64 / n, differ as f64 / n)
+}
+
+fn scenes(args: &Args) -> Result<Vec<(Scene, [u32; 2])>> {
+    let mut v = vec![(load_scene(None)?, [1024, 768])];
+    if !args.builtin_only {
+        let dir = std::env::var_os("PROJTEX_MODELS")
+            .map(PathBuf::from)
+            .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/models"));
+        let p = dir.join("2CylinderEngine/2CylinderEngine.gltf");
+        let s = load_scene(Some(&p)).with_context(|| format!("loading {} (set PROJTEX_MODELS)", p.display()))?;
+        v.push((s, [1600, 1200]));
+    }
+    Ok(v)
+}
+
+pub fn run(args: &Args) -> Result<()> {
+    let instance = Instance::new(false)?;
+    let device = Device::new(instance, args.common.device.as_deref())?;
+    let device_name = format!("{} ({})", device.name, device.driver);
+    let mut rows = Vec::new();
+    for (scene, extent) in scenes(args)? {
+        let camera = default_camera(&scene, extent[0] as f64 / extent[1] as f64, Orbit::default());
+        let mut subjects = Vec::new();
+        let mut images = Vec::new();
+        for c in CANDIDATES {
+            let mut style = Style::default();
+            style.look.edges.enabled &= !args.no_edges;
+            style.look.unsharp.enabled &= !args.no_unsharp;
+            if c.method.is_none() {
+                style.look.edges.enabled = false;
+                style.look.unsharp.enabled = false;
+            }
+            let resolved = style.resolve(&scene)?;
+            let settings = RenderSettings {
+                enhance: c.method.unwrap_or_default(),
+                ..RenderSettings::new(extent)
+            };
+            let mut renderer = Renderer::new(&device, &scene, &resolved, &style.look, settings)?;
+            let req = FrameRequest {
+                output: true,
+                ..FrameRequest::default()
+            };
+            let out = renderer.render(&scene, &camera, req)?;
+            images.push(out.image.context("the output was read back")?);
+            subjects.push(Subject {
+                scene: scene.clone(),
+                camera,
+                renderer,
+            });
+        }
+        let label = format!("{} {}×{}", scene.name, extent[0], extent[1]);
+        let timings = interleaved(&mut subjects, 2, args.frames, &label)?;
+        drop(subjects);
+        for ((c, image), t) in CANDIDATES.iter().zip(&images).zip(timings) {
+            let (max_error, over_one, differ) = compare(&images[0], image);
+            let (gbuffer, frame) = (t.median_gbuffer(), t.median_frame_gpu());
+            rows.push(Row {
+                scene: scene.name.clone(),
+                width: extent[0],
+                height: extent[1],
+                candidate: c.name,
+                max_error,
+                over_one,
+                differ,
+                gbuffer_ms: gbuffer,
+                after_gbuffer_ms: frame - gbuffer,
+                frame_ms: frame,
+            });
+        }
+    }
+    drop(device);
+    report(args, &rows, &device_name)
+}
+
+fn report(args: &Args, rows: &[Row], device: &str) -> Result<()> {
+    if args.common.json {
+        let v = json!({
+            "device": device, "frames": args.frames,
+            "rows": rows.iter().map(|r| json!({
+                "scene": r.scene, "width": r.width, "height": r.height, "candidate": r.candidate,
+                "max_error_255": r.max_error, "share_over_1_255": r.over_one, "share_differing": r.differ,
+                "gbuffer_gpu_ms": r.gbuffer_ms, "after_gbuffer_gpu_ms": r.after_gbuffer_ms, "frame_gpu_ms": r.frame_ms,
+            })).collect::<Vec<_>>(),
+        });
+        println!("{}", serde_json::to_string_pretty(&v)?);
+    } else {
+        println!(
+            "enhancement error against time: median of {} interleaved frames after 2 warm-up frames, {device}",
+            args.frames
+        );
+        println!(
+            "{:<24} {:>9} {:<22} {:>9} {:>9} {:>9} {:>10} {:>10} {:>10} {:>7}",
+            "scene", "size", "candidate", "max /255", ">1/255 %", "differ %", "gbuffer", "enh+disp", "frame", "ratio"
+        );
+        for r in rows {
+            println!(
+                "{:<24} {:>9} {:<22} {:>9} {:>9.4} {:>9.4} {:>10.2} {:>10.2} {:>10.2} {:>7.3}",
+                r.scene,
+                format!("{}x{}", r.width, r.height),
+                r.candidate,
+                r.max_error,
+                100.0 * r.over_one,
+                100.0 * r.differ,
+                r.gbuffer_ms,
+                r.after_gbuffer_ms,
+                r.frame_ms,
+                r.after_gbuffer_ms / r.gbuffer_ms
+            );
+        }
+        println!("ratio: (enhancement + display) / G-buffer; the goal on 2CylinderEngine at 1600×1200 is at most 0.5");
+    }
+    if let Some(path) = &args.common.csv {
+        let mut csv = String::from("scene,width,height,candidate,max_error_255,share_over_1_255,share_differing,gbuffer_gpu_ms,after_gbuffer_gpu_ms,frame_gpu_ms\n");
+        for r in rows {
+            csv.push_str(&format!(
+                "{},{},{},{},{},{},{},{},{},{}\n",
+                r.scene,
+                r.width,
+                r.height,
+                r.candidate,
+                r.max_error,
+                r.over_one,
+                r.differ,
+                r.gbuffer_ms,
+                r.after_gbuffer_ms,
+                r.frame_ms
+            ));
+        }
+        crate::output::write_atomic(path, csv.as_bytes()).with_context(|| format!("writing {}", path.display()))?;
+    }
+    Ok(())
+}
