@@ -20,7 +20,7 @@ use std::process::Command;
 /// the features its settings need. `"A|B|C"` is a group of mutually
 /// exclusive features: none or one of them.
 const PROGRAMS: &[(&str, &str, &[&str])] = &[
-    ("gbuffer.vert", "gbuffer_vert", &["VERTEX_NORMALS"]),
+    ("gbuffer.vert", "gbuffer_vert", &["VERTEX_NORMALS", "INDIRECT"]),
     (
         "gbuffer.frag",
         "gbuffer_frag",
@@ -31,6 +31,7 @@ const PROGRAMS: &[(&str, &str, &[&str])] = &[
             "ANALYTIC_CURVE",
             "PHONG|CEL|GOOCH",
             "COLOR",
+            "INDIRECT",
         ],
     ),
     ("enhance_blur.comp", "blur", &["FROM_DEPTH", "MSAA"]),

@@ -6,6 +6,26 @@ layout(location = 0) in vec3 v_coord;
 layout(location = 1) in vec3 v_normal;
 layout(location = 2) in vec3 v_position;
 
+#ifdef INDIRECT
+#define VARYING in
+#include "object_varyings.glsl"
+// The record's scalars under the push block's member names.
+struct ObjectScalars {
+    float q;
+    float f;
+    float p;
+    float gray;
+    float level_lo;
+    float level_hi;
+    uint formula;
+    uint id;
+    uint transfer;
+    uint layer;
+    uint curve_first;
+    uint curve_count;
+};
+#endif
+
 #if defined(PHONG) || defined(CEL) || defined(GOOCH)
 #define LIGHTING
 #endif
@@ -100,6 +120,10 @@ const vec3 GOOCH_COOL = vec3(0.0, 0.0, 0.4) + 0.2 * vec3(0.75);
 const vec3 GOOCH_WARM = vec3(0.4, 0.4, 0.0) + 0.6 * vec3(0.75);
 
 void main() {
+#ifdef INDIRECT
+    ObjectScalars obj = ObjectScalars(v_object_f.x, v_object_f.y, v_object_f.z, v_object_f.w, v_object_levels.x,
+        v_object_levels.y, v_object_u.x, v_object_u.y, v_object_u.z, v_object_u.w, v_object_curve.x, v_object_curve.y);
+#endif
 #if defined(NORMALS) || defined(PACKED_NORMALS) || defined(LIGHTING)
     // Technical models come with inconsistent winding: orient the normal
     // towards the eye instead of trusting gl_FrontFacing.

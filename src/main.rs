@@ -43,6 +43,8 @@ enum Command {
 enum BenchCommand {
     /// Error against the f64 reference against GPU time, per way of evaluating the gradient.
     Accuracy(projtex::bench::accuracy::Args),
+    /// Push constants against indirect multi-draws, from 10 to 100,000 objects: where `auto` switches.
+    Draws(projtex::bench::draws::Args),
     /// Error against GPU time for ways of computing the enhancement pass.
     Enhance(projtex::bench::enhance::Args),
     /// Oriented-box volume against a thorough reference, and time per 100,000 vertices.
@@ -101,6 +103,11 @@ struct RenderArgs {
     /// four-dispatch reference), tile-16x16 or tile-32x8 (shared memory).
     #[arg(long, value_parser = projtex::render::settings::EnhanceMethod::parse)]
     enhance: Option<projtex::render::settings::EnhanceMethod>,
+    /// How objects reach the G-buffer shaders: push (constants per object),
+    /// indirect (a storage buffer and one indirect multi-draw per shading
+    /// model) or auto (indirect from a measured object count up; default).
+    #[arg(long, value_parser = projtex::render::settings::ObjectFeed::parse)]
+    objects_via: Option<projtex::render::settings::ObjectFeed>,
     /// Evaluate curve transfer functions in the shader instead of baking them.
     #[arg(long)]
     analytic_curves: bool,
@@ -119,6 +126,7 @@ fn run() -> Result<ExitCode> {
         Command::Bench { which } => {
             match which {
                 BenchCommand::Accuracy(a) => projtex::bench::accuracy::run(&a)?,
+                BenchCommand::Draws(a) => projtex::bench::draws::run(&a)?,
                 BenchCommand::Enhance(a) => projtex::bench::enhance::run(&a)?,
                 BenchCommand::Obb(a) => projtex::bench::obb::run(&a)?,
                 BenchCommand::Shading(a) => projtex::bench::shading::run(&a)?,
@@ -179,6 +187,9 @@ fn run() -> Result<ExitCode> {
             let mut settings = projtex::render::RenderSettings::new([width, height]);
             if let Some(m) = a.enhance {
                 settings.enhance = m;
+            }
+            if let Some(f) = a.objects_via {
+                settings.objects = f;
             }
             if a.analytic_curves {
                 settings.curves = projtex::render::settings::CurveEval::Analytic;

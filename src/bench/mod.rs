@@ -3,6 +3,7 @@
 
 pub mod accuracy;
 pub mod datasets;
+pub mod draws;
 pub mod enhance;
 pub mod measure;
 pub mod obb;

@@ -15,6 +15,7 @@ use super::measure::{interleaved, Subject};
 use crate::app::load_scene;
 use crate::camera::{default_camera, Orbit};
 use crate::gpu::{Device, Instance};
+use crate::render::settings::ObjectFeed;
 use crate::render::{RenderSettings, Renderer};
 use crate::scene::Scene;
 use crate::shading::ShadingModel;
@@ -99,8 +100,10 @@ pub fn run(args: &Args) -> Result<()> {
     let count = sets.len();
     for (d, scene) in sets.into_iter().enumerate() {
         let camera = default_camera(&scene, aspect, Orbit::default());
-        // (technique, enhance, scene) per configuration of this dataset.
-        let mut configs: Vec<(String, bool, Scene, Style)> = Vec::new();
+        // (technique, enhance, scene, style, object feed) per configuration
+        // of this dataset; "indirect" is the gradient drawn indirectly
+        // whatever the object count (auto does so from its crossover).
+        let mut configs: Vec<(String, bool, Scene, Style, ObjectFeed)> = Vec::new();
         for model in ShadingModel::ALL {
             for enhance in [false, true] {
                 configs.push((
@@ -108,8 +111,18 @@ pub fn run(args: &Args) -> Result<()> {
                     enhance,
                     scene.clone(),
                     per_object_style(scene.objects.len(), model, enhance),
+                    ObjectFeed::Auto,
                 ));
             }
+        }
+        for enhance in [false, true].into_iter().filter(|_| device.indirect_draws()) {
+            configs.push((
+                "indirect".into(),
+                enhance,
+                scene.clone(),
+                per_object_style(scene.objects.len(), ShadingModel::Gradient, enhance),
+                ObjectFeed::Indirect,
+            ));
         }
         let merged = scene.merged();
         for enhance in [false, true] {
@@ -118,12 +131,17 @@ pub fn run(args: &Args) -> Result<()> {
                 enhance,
                 merged.clone(),
                 per_object_style(1, ShadingModel::Gradient, enhance),
+                ObjectFeed::Push,
             ));
         }
         let mut subjects = Vec::new();
-        for (_, _, s, style) in &configs {
+        for (_, _, s, style, objects) in &configs {
             let resolved = style.resolve(s)?;
-            let renderer = Renderer::new(&device, s, &resolved, &style.look, RenderSettings::new(extent))?;
+            let settings = RenderSettings {
+                objects: *objects,
+                ..RenderSettings::new(extent)
+            };
+            let renderer = Renderer::new(&device, s, &resolved, &style.look, settings)?;
             subjects.push(Subject {
                 scene: s.clone(),
                 camera,
@@ -133,7 +151,7 @@ pub fn run(args: &Args) -> Result<()> {
         let label = format!("dataset {}/{count} {}", d + 1, scene.name);
         let timings = interleaved(&mut subjects, 2, args.frames, &label)?;
         drop(subjects);
-        for ((technique, enhance, s, _), t) in configs.into_iter().zip(timings) {
+        for ((technique, enhance, s, _, _), t) in configs.into_iter().zip(timings) {
             rows.push(Row {
                 dataset: scene.name.clone(),
                 objects: s.objects.len(),

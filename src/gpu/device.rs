@@ -26,6 +26,9 @@ pub struct Device {
     /// multi-draws need (`multi_draw_indirect`, `draw_indirect_first_instance`),
     /// where the device has them.
     pub features: vk::PhysicalDeviceFeatures,
+    /// Whether `shaderDrawParameters` (gl_BaseInstance, gl_DrawID) is on,
+    /// which the renderer's indirect draws read.
+    pub shader_draw_parameters: bool,
     allocator: ManuallyDrop<Mutex<Allocator>>,
     debug: Option<ash::ext::debug_utils::Device>,
 }
@@ -101,9 +104,16 @@ impl Device {
             draw_indirect_first_instance: supported.draw_indirect_first_instance,
             ..Default::default()
         };
+        let mut v11_supported = vk::PhysicalDeviceVulkan11Features::default();
+        let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut v11_supported);
+        // SAFETY: core 1.1 query on a 1.2 device.
+        unsafe { instance.raw.get_physical_device_features2(physical, &mut f2) };
+        let shader_draw_parameters = v11_supported.shader_draw_parameters == vk::TRUE;
+        let mut v11 = vk::PhysicalDeviceVulkan11Features::default().shader_draw_parameters(shader_draw_parameters);
         let info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queue_info)
-            .enabled_features(&features);
+            .enabled_features(&features)
+            .push_next(&mut v11);
         // SAFETY: `info` points at locals alive for the call.
         let raw = unsafe { instance.raw.create_device(physical, &info, None) }.call("vkCreateDevice")?;
         // SAFETY: the family was requested with one queue above.
@@ -157,6 +167,7 @@ impl Device {
             queue_family,
             timestamp_period_ns,
             features,
+            shader_draw_parameters,
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
             debug,
         });
@@ -234,6 +245,12 @@ impl Device {
     /// One indirect call can issue many draws, each with its own firstInstance.
     pub fn multi_draw_indirect(&self) -> bool {
         self.features.multi_draw_indirect == vk::TRUE && self.features.draw_indirect_first_instance == vk::TRUE
+    }
+
+    /// What the renderer's indirect draws need: many draws per call, each
+    /// with its own firstInstance, read as gl_BaseInstance.
+    pub fn indirect_draws(&self) -> bool {
+        self.multi_draw_indirect() && self.shader_draw_parameters
     }
 
     pub fn is_lavapipe(&self) -> bool {

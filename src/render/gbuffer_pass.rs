@@ -1,5 +1,7 @@
 //! The G-buffer pass: one render pass with multiple render targets; per
-//! object, push constants with M_id and the gradient, then its draws.
+//! object, push constants with M_id and the gradient, then its draws. Or,
+//! fed indirectly (src/render/object_feed.rs), one indirect multi-draw per
+//! shading model over every object's draws, the records in a storage buffer.
 
 use std::sync::Arc;
 
@@ -16,6 +18,7 @@ use crate::shading::ShadingModel;
 
 use super::geometry::Geometry;
 use super::gpu_types::ObjectPush;
+use super::object_feed::ObjectFeedBuffers;
 use super::targets::{GBufferTargets, ID_FORMAT, PACKED_NORMAL_FORMAT};
 use super::transfer_array::TransferArray;
 use crate::camera::DepthConvention;
@@ -46,6 +49,9 @@ pub struct GBufferFeatures<'a> {
     pub models: Vec<ShadingModel>,
     /// Whether vertex normals are bound (normal edges or lighting).
     pub vertex_normals: bool,
+    /// The object records' storage buffer, where objects are fed
+    /// indirectly; push constants otherwise.
+    pub records: Option<&'a Buffer>,
 }
 
 /// The objects of a frame in drawing order: grouped by shading model, so
@@ -56,6 +62,9 @@ pub struct DrawList<'a> {
     pub models: &'a [ShadingModel],
     pub order: &'a [u32],
     pub visible: &'a [bool],
+    /// Where set, the draws are its indirect commands (and the lists above
+    /// are not walked).
+    pub feed: Option<&'a ObjectFeedBuffers>,
 }
 
 /// Objects sorted by shading model, keeping scene order within a model.
@@ -102,11 +111,24 @@ impl GBufferPass {
                 vk::ShaderStageFlags::FRAGMENT,
             ));
         }
+        let indirect = features.records.is_some();
+        if indirect {
+            bindings.push(Binding::new(
+                4,
+                vk::DescriptorType::STORAGE_BUFFER,
+                vk::ShaderStageFlags::VERTEX,
+            ));
+        }
         let set_layout = pipeline::set_layout(device, &bindings, "gbuffer set layout")?;
+        let push_bytes = if indirect {
+            0
+        } else {
+            std::mem::size_of::<ObjectPush>() as u32
+        };
         let layout = pipeline::pipeline_layout(
             device,
             &[set_layout.raw],
-            std::mem::size_of::<ObjectPush>() as u32,
+            push_bytes,
             PUSH_STAGES,
             "gbuffer pipeline layout",
         )?;
@@ -127,6 +149,9 @@ impl GBufferPass {
         if let Some(c) = curves {
             writes = writes.buffer(set, 3, vk::DescriptorType::STORAGE_BUFFER, c.raw);
         }
+        if let Some(r) = features.records {
+            writes = writes.buffer(set, 4, vk::DescriptorType::STORAGE_BUFFER, r.raw);
+        }
         writes.submit(device);
         let color = features.models.contains(&ShadingModel::Gooch);
         let mut pipelines = Vec::new();
@@ -142,13 +167,14 @@ impl GBufferPass {
                 ("PAPER_LISTING", paper_listing),
                 ("ANALYTIC_CURVE", curves.is_some()),
                 ("COLOR", color),
+                ("INDIRECT", indirect),
             ]);
             defines.extend(model.define());
             let frag = shaders::variant("gbuffer_frag", &defines);
             let name = format!("gbuffer {} pipeline", model.name());
             let vert = shaders::variant(
                 "gbuffer_vert",
-                &shaders::features(&[("VERTEX_NORMALS", features.vertex_normals)]),
+                &shaders::features(&[("VERTEX_NORMALS", features.vertex_normals), ("INDIRECT", indirect)]),
             );
             let shaders = GraphicsShaders {
                 vert,
@@ -259,6 +285,57 @@ impl GBufferPass {
             d.raw
                 .cmd_bind_index_buffer(cmd, geometry.indices.raw, 0, vk::IndexType::UINT32);
         }
+        if let Some(feed) = list.feed {
+            self.record_indirect(cmd, feed, label_objects);
+        } else {
+            self.record_pushed(cmd, list, label_objects);
+        }
+        // SAFETY: matches the begin above.
+        unsafe { d.raw.cmd_end_render_pass(cmd) };
+        self.pass.ended(&attachments);
+        Ok(())
+    }
+
+    fn pipeline(&self, model: ShadingModel) -> vk::Pipeline {
+        let (_, p) = self
+            .pipelines
+            .iter()
+            .find(|(m, _)| *m == model)
+            .expect("a pipeline per model in use");
+        p.raw
+    }
+
+    /// One indirect multi-draw per shading model; labelled per model.
+    fn record_indirect(&self, cmd: vk::CommandBuffer, feed: &ObjectFeedBuffers, label: bool) {
+        let d = &self.device;
+        for r in &feed.ranges {
+            if label {
+                d.begin_label(cmd, r.model.name());
+            }
+            // SAFETY: inside the render pass; the commands buffer holds
+            // `r.first + r.count` commands of the stride given (its
+            // constructor wrote them), and the device has multiDrawIndirect
+            // (ObjectFeed::indirect checked it).
+            unsafe {
+                d.raw
+                    .cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipeline(r.model));
+                d.raw.cmd_draw_indexed_indirect(
+                    cmd,
+                    feed.commands.raw,
+                    r.first as u64 * ObjectFeedBuffers::command_stride() as u64,
+                    r.count,
+                    ObjectFeedBuffers::command_stride(),
+                );
+            }
+            if label {
+                d.end_label(cmd);
+            }
+        }
+    }
+
+    /// Per object its push constants, then its draws.
+    fn record_pushed(&self, cmd: vk::CommandBuffer, list: &DrawList, label_objects: bool) {
+        let d = &self.device;
         let mut bound = None;
         for &k in list.order {
             let k = k as usize;
@@ -267,15 +344,10 @@ impl GBufferPass {
             }
             let (obj, push, model) = (&list.scene.objects[k], &list.pushes[k], list.models[k]);
             if bound != Some(model) {
-                let pipeline = self
-                    .pipelines
-                    .iter()
-                    .find(|(m, _)| *m == model)
-                    .expect("a pipeline per model in use");
-                // SAFETY: inside the render pass begun above.
+                // SAFETY: inside the render pass begun by `record`.
                 unsafe {
                     d.raw
-                        .cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.1.raw)
+                        .cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipeline(model))
                 };
                 bound = Some(model);
             }
@@ -294,10 +366,6 @@ impl GBufferPass {
                 d.end_label(cmd);
             }
         }
-        // SAFETY: matches the begin above.
-        unsafe { d.raw.cmd_end_render_pass(cmd) };
-        self.pass.ended(&attachments);
-        Ok(())
     }
 }
 

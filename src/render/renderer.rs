@@ -25,6 +25,7 @@ use super::gpu_types::{
     omega_formula, CameraUniform, ObjectPush, BAKED_OMEGA, TRANSFER_ANALYTIC, TRANSFER_GRAY, TRANSFER_NONE,
     TRANSFER_TEXTURE,
 };
+use super::object_feed::ObjectFeedBuffers;
 use super::readback::{FrameImages, HostFrame, Readbacks};
 pub use super::readback::{FrameRequest, GBufferReadback};
 use super::settings::{EnhanceMethod, Origin, RenderSettings, Selection};
@@ -85,6 +86,8 @@ pub struct Renderer {
     readbacks: Option<Readbacks>,
     pushes: Vec<ObjectPush>,
     visible: Vec<bool>,
+    /// The records and indirect commands, where objects are fed indirectly.
+    feed: Option<ObjectFeedBuffers>,
     /// Each object's shading model, and the objects grouped by model.
     models: Vec<ShadingModel>,
     order: Vec<u32>,
@@ -275,6 +278,18 @@ impl Renderer {
             models_in_use.contains(&ShadingModel::Gooch),
             settings.samples,
         )?;
+        let pushes = object_pushes(scene, resolved, &plan, origin);
+        let visible: Vec<bool> = resolved.features.iter().map(|f| f.visible).collect();
+        let indirect = settings
+            .objects
+            .indirect(scene.objects.len(), device.indirect_draws())
+            .map_err(|e| GpuError::Unsupported(format!("{}: {e}", device.name)))?;
+        let feed = match indirect {
+            true => Some(ObjectFeedBuffers::new(
+                device, scene, &pushes, &models, &order, &visible,
+            )?),
+            false => None,
+        };
         let gbuffer = GBufferPass::new(
             device,
             &targets,
@@ -286,6 +301,7 @@ impl Renderer {
                 depth: settings.depth,
                 models: models_in_use.clone(),
                 vertex_normals,
+                records: feed.as_ref().map(|f| &f.records),
             },
         )?;
         let enhance = match fused {
@@ -301,7 +317,6 @@ impl Renderer {
             &settings.selection,
             max_id,
         )?;
-        let pushes = object_pushes(scene, resolved, &plan, origin);
         Ok(Self {
             ctx,
             timer,
@@ -318,7 +333,8 @@ impl Renderer {
             display,
             readbacks: None,
             pushes,
-            visible: resolved.features.iter().map(|f| f.visible).collect(),
+            visible,
+            feed,
             models,
             order,
             settings,
@@ -500,6 +516,7 @@ impl Renderer {
             models: &self.models,
             order: &self.order,
             visible: &self.visible,
+            feed: self.feed.as_ref(),
         };
         let (gbuffer, geometry, labels) = (&self.gbuffer, &self.geometry, self.settings.label_objects);
         let timer = &self.timer;
@@ -537,6 +554,11 @@ pub struct UploadStats {
     pub geometry_bytes: u64,
     /// Transfer-function layers: all at creation, one per curve edit after.
     pub transfer_bytes: u64,
+    /// Object records fed indirectly: all at creation, one per edit after.
+    pub record_bytes: u64,
+    /// Indirect commands: all at creation, an object's per visibility
+    /// change, all per change of a shading model.
+    pub command_bytes: u64,
 }
 
 impl Renderer {
@@ -552,6 +574,7 @@ impl Renderer {
                 "live feature edits need ω evaluated in the shader and baked curves".into(),
             ));
         }
+        let mut reordered = false;
         for &k in objects {
             let (Some(obj), Some(f)) = (scene.objects.get(k), resolved.features.get(k)) else {
                 return Err(GpuError::Unsupported(format!(
@@ -591,12 +614,32 @@ impl Renderer {
                     f.shading.name()
                 )));
             }
-            self.pushes[k] = object_push(obj.id, f, &mode, self.origin);
+            let push = object_push(obj.id, f, &mode, self.origin);
+            if let Some(feed) = &mut self.feed {
+                if push != self.pushes[k] {
+                    feed.set_record(k, &push)?;
+                }
+                if f.visible != self.visible[k] {
+                    feed.set_visible(scene, k, f.visible)?;
+                }
+            }
+            self.pushes[k] = push;
             self.visible[k] = f.visible;
+            reordered |= self.models[k] != f.shading;
             self.models[k] = f.shading;
         }
-        self.order = draw_order(&self.models);
+        if reordered {
+            self.order = draw_order(&self.models);
+            if let Some(feed) = &mut self.feed {
+                feed.set_order(scene, &self.models, &self.order, &self.visible)?;
+            }
+        }
         Ok(())
+    }
+
+    /// Whether objects are fed indirectly (`ObjectFeed`).
+    pub fn indirect(&self) -> bool {
+        self.feed.is_some()
     }
 
     /// Whether objects can switch to `model` without a new renderer: its
@@ -665,6 +708,8 @@ impl Renderer {
         UploadStats {
             geometry_bytes: self.geometry.bytes_uploaded,
             transfer_bytes: self.transfer.as_ref().map_or(0, |t| t.bytes_uploaded),
+            record_bytes: self.feed.as_ref().map_or(0, |f| f.record_bytes),
+            command_bytes: self.feed.as_ref().map_or(0, |f| f.command_bytes),
         }
     }
 }

@@ -114,6 +114,60 @@ impl EnhanceMethod {
     }
 }
 
+/// How the G-buffer pass gets each object's record (`ObjectPush`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ObjectFeed {
+    /// Push constants, then the object's draws: the design's way, and the
+    /// cheapest for few objects.
+    Push,
+    /// Every record in one storage buffer, indexed by the instance index
+    /// (firstInstance = object), and one `vkCmdDrawIndexedIndirect` per
+    /// shading model over all visible objects' draws
+    /// (src/render/object_feed.rs). Needs multiDrawIndirect,
+    /// drawIndirectFirstInstance and shaderDrawParameters.
+    Indirect,
+    /// `Indirect` from [`ObjectFeed::AUTO_CROSSOVER`] objects up (and where
+    /// the device can), `Push` below.
+    #[default]
+    Auto,
+}
+
+impl ObjectFeed {
+    /// The object count from which indirect drawing is faster, measured
+    /// with `projtex bench draws` on lavapipe (docs/performance.md). On
+    /// other devices measure it again and pass --objects-via.
+    pub const AUTO_CROSSOVER: usize = 3000;
+
+    pub fn name(self) -> &'static str {
+        match self {
+            ObjectFeed::Push => "push",
+            ObjectFeed::Indirect => "indirect",
+            ObjectFeed::Auto => "auto",
+        }
+    }
+
+    pub fn parse(s: &str) -> Result<Self, String> {
+        [ObjectFeed::Push, ObjectFeed::Indirect, ObjectFeed::Auto]
+            .into_iter()
+            .find(|f| f.name() == s)
+            .ok_or_else(|| format!("unknown object feed {s:?}: one of push, indirect, auto"))
+    }
+
+    /// Whether a scene of `objects` objects is drawn indirectly on a
+    /// device that can (`can`), or is refused: `Indirect` asked of a device
+    /// that cannot.
+    pub fn indirect(self, objects: usize, can: bool) -> Result<bool, String> {
+        match self {
+            ObjectFeed::Push => Ok(false),
+            ObjectFeed::Indirect if !can => Err(
+                "indirect drawing needs multiDrawIndirect, drawIndirectFirstInstance and shaderDrawParameters".into(),
+            ),
+            ObjectFeed::Indirect => Ok(true),
+            ObjectFeed::Auto => Ok(can && objects >= Self::AUTO_CROSSOVER),
+        }
+    }
+}
+
 /// What positions are stored relative to on the GPU.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Origin {
@@ -164,6 +218,7 @@ pub struct RenderSettings {
     pub origin: Origin,
     pub depth: DepthConvention,
     pub enhance: EnhanceMethod,
+    pub objects: ObjectFeed,
     /// Keep the enhancement factor in an image of its own, so that frames
     /// can read it back (tests count darkened pixels with it). The fused
     /// enhancement needs no such image otherwise.
@@ -183,6 +238,7 @@ impl RenderSettings {
             origin: Origin::default(),
             depth: DepthConvention::default(),
             enhance: EnhanceMethod::default(),
+            objects: ObjectFeed::default(),
             keep_factor: false,
         }
     }
