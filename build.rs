@@ -23,22 +23,53 @@ use std::process::Command;
 /// the features its settings need. `"A|B|C"` is a group of mutually
 /// exclusive features: none or one of them.
 const PROGRAMS: &[(&str, &str, &[&str])] = &[
-    ("gbuffer.vert", "gbuffer_vert", &["VERTEX_NORMALS"]),
+    ("gbuffer.vert", "gbuffer_vert", &["VERTEX_NORMALS", "INDIRECT"]),
     (
         "gbuffer.frag",
         "gbuffer_frag",
         &[
             "TRANSFER",
-            "NORMALS",
+            "NORMALS|PACKED_NORMALS|PACKED_INTENSITY",
             "PAPER_LISTING",
             "ANALYTIC_CURVE",
             "PHONG|CEL|GOOCH",
             "COLOR",
+            "INDIRECT",
         ],
     ),
     ("enhance_blur.comp", "blur", &["FROM_DEPTH", "MSAA"]),
     ("enhance.comp", "enhance", &["EDGES", "UNSHARP", "MSAA"]),
     ("display.comp", "display", &["ENHANCE", "HIGHLIGHT", "MSAA", "COLOR"]),
+    (
+        "enhance_fused.comp",
+        "enhance_fused",
+        &[
+            "EDGES",
+            "UNSHARP",
+            "HIGHLIGHT",
+            "COLOR",
+            "FACTOR",
+            "TILE_32X8|TILE_8X8|TILE_64X4",
+        ],
+    ),
+    (
+        "enhance_rows.comp",
+        "blur_rows",
+        &["RADIUS_3|RADIUS_6|RADIUS_9|RADIUS_12"],
+    ),
+    (
+        "enhance_columns.comp",
+        "enhance_columns",
+        &[
+            "EDGES",
+            "UNSHARP",
+            "HIGHLIGHT",
+            "COLOR",
+            "FACTOR",
+            "PACKED_INTENSITY",
+            "RADIUS_3|RADIUS_6|RADIUS_9|RADIUS_12",
+        ],
+    ),
     ("omega_eval.comp", "omega_eval", &["PAPER_LISTING"]),
     ("overhead.vert", "overhead_vert", &["UBO", "SSBO"]),
     ("overhead.frag", "overhead_frag", &["UBO", "SSBO"]),

@@ -4,6 +4,8 @@
 pub mod accuracy;
 pub mod chart;
 pub mod datasets;
+pub mod draws;
+pub mod enhance;
 pub mod measure;
 pub mod obb;
 pub mod overhead;

@@ -27,6 +27,9 @@ pub struct Device {
     /// multi-draws need (`multi_draw_indirect`, `draw_indirect_first_instance`),
     /// where the device has them.
     pub features: vk::PhysicalDeviceFeatures,
+    /// Whether `shaderDrawParameters` (gl_BaseInstance, gl_DrawID) is on,
+    /// which the renderer's indirect draws read.
+    pub shader_draw_parameters: bool,
     allocator: ManuallyDrop<Mutex<Allocator>>,
     debug: Option<ash::ext::debug_utils::Device>,
 }
@@ -126,10 +129,17 @@ impl Device {
             Some(_) => vec![ash::khr::swapchain::NAME.as_ptr()],
             None => Vec::new(),
         };
+        let mut v11_supported = vk::PhysicalDeviceVulkan11Features::default();
+        let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut v11_supported);
+        // SAFETY: core 1.1 query on a 1.2 device.
+        unsafe { instance.raw.get_physical_device_features2(physical, &mut f2) };
+        let shader_draw_parameters = v11_supported.shader_draw_parameters == vk::TRUE;
+        let mut v11 = vk::PhysicalDeviceVulkan11Features::default().shader_draw_parameters(shader_draw_parameters);
         let info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queue_info)
             .enabled_extension_names(&extensions)
-            .enabled_features(&features);
+            .enabled_features(&features)
+            .push_next(&mut v11);
         // SAFETY: `info` points at locals alive for the call.
         let raw = unsafe { instance.raw.create_device(physical, &info, None) }.call("vkCreateDevice")?;
         // SAFETY: the family was requested with one queue above.
@@ -183,6 +193,7 @@ impl Device {
             queue_family,
             timestamp_period_ns,
             features,
+            shader_draw_parameters,
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
             debug,
         });
@@ -260,6 +271,12 @@ impl Device {
     /// One indirect call can issue many draws, each with its own firstInstance.
     pub fn multi_draw_indirect(&self) -> bool {
         self.features.multi_draw_indirect == vk::TRUE && self.features.draw_indirect_first_instance == vk::TRUE
+    }
+
+    /// What the renderer's indirect draws need: many draws per call, each
+    /// with its own firstInstance, read as gl_BaseInstance.
+    pub fn indirect_draws(&self) -> bool {
+        self.multi_draw_indirect() && self.shader_draw_parameters
     }
 
     pub fn is_lavapipe(&self) -> bool {

@@ -16,7 +16,8 @@ use crate::look::{DisplaySettings, FeatureSet, Look, Resolved};
 use crate::scene::Scene;
 use crate::transfer::TransferFn;
 
-use super::display_pass::DisplayPass;
+use super::display_pass::{DisplayPass, Enhancement};
+use super::enhance_fused::{FusedEnhancement, FusedForm};
 use super::enhance_pass::{DepthFrame, EnhancePass};
 use super::gbuffer_pass::{draw_order, DrawList, GBufferFeatures, GBufferPass};
 use super::geometry::Geometry;
@@ -24,10 +25,11 @@ use super::gpu_types::{
     omega_formula, CameraUniform, ObjectPush, BAKED_OMEGA, TRANSFER_ANALYTIC, TRANSFER_GRAY, TRANSFER_NONE,
     TRANSFER_TEXTURE,
 };
+use super::object_feed::ObjectFeedBuffers;
 use super::readback::{FrameImages, HostFrame, Readbacks};
 pub use super::readback::{FrameRequest, GBufferReadback};
-use super::settings::{Origin, RenderSettings, Selection};
-use super::targets::GBufferTargets;
+use super::settings::{EnhanceMethod, Origin, RenderSettings, Selection};
+use super::targets::{GBufferTargets, NormalTarget};
 use super::transfer_array::TransferArray;
 use super::transfer_plan::{ShadeMode, TransferPlan};
 use crate::math::gradient::Formula;
@@ -38,6 +40,16 @@ use glam::DVec3;
 pub struct PassTiming {
     pub name: &'static str,
     /// From GPU timestamps; `None` where the queue has none.
+    pub gpu_ms: Option<f64>,
+    /// The pass's dispatches, each timed on its own, where it has several
+    /// (the enhancement pass); empty otherwise.
+    pub dispatches: Vec<DispatchTiming>,
+}
+
+/// One dispatch inside a pass.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DispatchTiming {
+    pub name: &'static str,
     pub gpu_ms: Option<f64>,
 }
 
@@ -66,11 +78,16 @@ pub struct Renderer {
     origin: DVec3,
     targets: GBufferTargets,
     gbuffer: GBufferPass,
+    /// The separate enhancement pass; `None` when it is off or fused.
     enhance: Option<EnhancePass>,
+    /// The fused enhancement's settings, which the display pass computes.
+    fused: Option<FusedEnhancement>,
     display: DisplayPass,
     readbacks: Option<Readbacks>,
     pushes: Vec<ObjectPush>,
     visible: Vec<bool>,
+    /// The records and indirect commands, where objects are fed indirectly.
+    feed: Option<ObjectFeedBuffers>,
     /// Each object's shading model, and the objects grouped by model.
     models: Vec<ShadingModel>,
     order: Vec<u32>,
@@ -149,6 +166,33 @@ fn camera_uniform(camera: &Camera, origin: DVec3, extent: [u32; 2]) -> CameraUni
     }
 }
 
+/// The fused enhancement, where the look has an enhancement, the settings
+/// ask for the fused form and it can do what the look asks.
+fn fused_enhancement(look: &Look, settings: &RenderSettings) -> Option<FusedEnhancement> {
+    let form = match settings.enhance {
+        EnhanceMethod::Runs => FusedForm::Runs,
+        EnhanceMethod::SharedTile(t) => FusedForm::SharedTile(t),
+        EnhanceMethod::Separate => return None,
+    };
+    let fused = FusedEnhancement {
+        edges: look.edges,
+        unsharp: look.unsharp,
+        form,
+        keep_factor: settings.keep_factor,
+    };
+    let on = look.edges.enabled || look.unsharp.enabled;
+    (on && fused.fits(settings.samples)).then_some(fused)
+}
+
+/// What the display pass multiplies in.
+fn enhancement(fused: Option<FusedEnhancement>, separate: Option<&EnhancePass>) -> Enhancement<'_> {
+    match (fused, separate) {
+        (Some(f), _) => Enhancement::Fused(f),
+        (None, Some(e)) => Enhancement::Factor(&e.factor),
+        (None, None) => Enhancement::None,
+    }
+}
+
 /// Depth in the terms of this camera and scene, for the enhancement pass.
 fn depth_frame(scene: &Scene, camera: &Camera) -> DepthFrame {
     let (w_scale, w_bias) = camera.inverse_distance_params();
@@ -177,7 +221,8 @@ impl Renderer {
             )));
         }
         let ctx = CommandContext::new(device, "frame commands")?;
-        let timer = PassTimer::new(device, 3)?;
+        // The three passes and up to four dispatches inside the enhancement.
+        let timer = PassTimer::new(device, 7)?;
         let origin = match settings.origin {
             Origin::SceneCentre => scene.centre,
             Origin::World => DVec3::ZERO,
@@ -217,14 +262,34 @@ impl Renderer {
             .features
             .iter()
             .any(|f| f.gradient.formula == Formula::PaperListing);
+        let fused = fused_enhancement(look, &settings);
+        // The run form reads the edge test's inputs packed in one texel.
+        let normals = look.edges.enabled.then_some(match fused {
+            Some(FusedEnhancement {
+                form: FusedForm::Runs, ..
+            }) => NormalTarget::Packed,
+            _ => NormalTarget::Float16,
+        });
         let targets = GBufferTargets::new(
             device,
             settings.extent,
-            look.edges.enabled,
+            normals,
             settings.intensity,
             models_in_use.contains(&ShadingModel::Gooch),
             settings.samples,
         )?;
+        let pushes = object_pushes(scene, resolved, &plan, origin);
+        let visible: Vec<bool> = resolved.features.iter().map(|f| f.visible).collect();
+        let indirect = settings
+            .objects
+            .indirect(scene.objects.len(), device.indirect_draws())
+            .map_err(|e| GpuError::Unsupported(format!("{}: {e}", device.name)))?;
+        let feed = match indirect {
+            true => Some(ObjectFeedBuffers::new(
+                device, scene, &pushes, &models, &order, &visible,
+            )?),
+            false => None,
+        };
         let gbuffer = GBufferPass::new(
             device,
             &targets,
@@ -236,19 +301,22 @@ impl Renderer {
                 depth: settings.depth,
                 models: models_in_use.clone(),
                 vertex_normals,
+                records: feed.as_ref().map(|f| &f.records),
             },
         )?;
-        let enhance = EnhancePass::new(device, &targets, look.edges, look.unsharp)?;
+        let enhance = match fused {
+            Some(_) => None,
+            None => EnhancePass::new(device, &targets, look.edges, look.unsharp)?,
+        };
         let max_id = scene.objects.len() as u32;
         let display = DisplayPass::new(
             device,
             &targets,
-            enhance.as_ref().map(|e| &e.factor),
+            enhancement(fused, enhance.as_ref()),
             &look.display,
             &settings.selection,
             max_id,
         )?;
-        let pushes = object_pushes(scene, resolved, &plan, origin);
         Ok(Self {
             ctx,
             timer,
@@ -261,10 +329,12 @@ impl Renderer {
             targets,
             gbuffer,
             enhance,
+            fused,
             display,
             readbacks: None,
             pushes,
-            visible: resolved.features.iter().map(|f| f.visible).collect(),
+            visible,
+            feed,
             models,
             order,
             settings,
@@ -313,8 +383,16 @@ impl Renderer {
         if let Some(e) = &self.enhance {
             v.extend(e.images());
         }
-        v.push(&self.display.output);
+        v.extend(self.display.images());
         v
+    }
+
+    /// The enhancement factor image, where the frame keeps one.
+    fn factor(&self) -> Option<&Image> {
+        match &self.enhance {
+            Some(e) => Some(&e.factor),
+            None => self.display.factor(),
+        }
     }
 
     /// Bytes of scene geometry uploaded (once, at creation).
@@ -328,7 +406,7 @@ impl Renderer {
     }
 
     pub fn enhance_enabled(&self) -> bool {
-        self.enhance.is_some()
+        self.enhance.is_some() || self.fused.is_some()
     }
 
     pub fn transfer_array(&self) -> Option<&TransferArray> {
@@ -351,7 +429,7 @@ impl Renderer {
         FrameImages {
             targets: &self.targets,
             output: &self.display.output,
-            factor: self.enhance.as_ref().map(|e| &e.factor),
+            factor: self.factor(),
         }
     }
 
@@ -379,9 +457,17 @@ impl Renderer {
         let submit_wait_ms = t1.elapsed().as_secs_f64() * 1e3;
         let passes = self
             .timer
-            .read()?
+            .read_passes()?
             .into_iter()
-            .map(|(name, gpu_ms)| PassTiming { name, gpu_ms })
+            .map(|p| PassTiming {
+                name: p.name,
+                gpu_ms: p.ms,
+                dispatches: p
+                    .dispatches
+                    .into_iter()
+                    .map(|(name, gpu_ms)| DispatchTiming { name, gpu_ms })
+                    .collect(),
+            })
             .collect();
         let host = match &self.readbacks {
             Some(rb) if req.any() => rb.read(&self.frame_images(), req)?,
@@ -409,9 +495,9 @@ impl Renderer {
                 "multisampled G-buffers cannot be read back".into(),
             ));
         }
-        if req.enhance && self.enhance.is_none() {
+        if req.enhance && self.factor().is_none() {
             return Err(GpuError::Unsupported(
-                "the enhancement pass is off: no factor to read back".into(),
+                "no enhancement factor to read back: the enhancement pass is off, or fused without keep_factor".into(),
             ));
         }
         Ok(())
@@ -437,16 +523,19 @@ impl Renderer {
             models: &self.models,
             order: &self.order,
             visible: &self.visible,
+            feed: self.feed.as_ref(),
         };
         let (gbuffer, geometry, labels) = (&self.gbuffer, &self.geometry, self.settings.label_objects);
-        let timer = &mut self.timer;
+        let timer = &self.timer;
         timer.reset(cmd);
         timer.pass(cmd, "gbuffer", || gbuffer.record(cmd, targets, geometry, &list, labels))?;
         if let Some(e) = &self.enhance {
-            timer.pass(cmd, "enhance", || e.record(ctx, targets, depth));
+            timer.pass(cmd, "enhance", || e.record(ctx, timer, targets, depth));
         }
         let factor = self.enhance.as_ref().map(|e| &e.factor);
-        timer.pass(cmd, "display", || self.display.record(ctx, targets, factor));
+        // Fused, the display dispatch is the enhancement pass.
+        let name = if self.fused.is_some() { "enhance" } else { "display" };
+        timer.pass(cmd, name, || self.display.record(ctx, timer, targets, factor, depth));
         Ok(())
     }
 }
@@ -472,6 +561,11 @@ pub struct UploadStats {
     pub geometry_bytes: u64,
     /// Transfer-function layers: all at creation, one per curve edit after.
     pub transfer_bytes: u64,
+    /// Object records fed indirectly: all at creation, one per edit after.
+    pub record_bytes: u64,
+    /// Indirect commands: all at creation, an object's per visibility
+    /// change, all per change of a shading model.
+    pub command_bytes: u64,
 }
 
 impl Renderer {
@@ -487,6 +581,7 @@ impl Renderer {
                 "live feature edits need ω evaluated in the shader and baked curves".into(),
             ));
         }
+        let mut reordered = false;
         for &k in objects {
             let (Some(obj), Some(f)) = (scene.objects.get(k), resolved.features.get(k)) else {
                 return Err(GpuError::Unsupported(format!(
@@ -526,12 +621,32 @@ impl Renderer {
                     f.shading.name()
                 )));
             }
-            self.pushes[k] = object_push(obj.id, f, &mode, self.origin);
+            let push = object_push(obj.id, f, &mode, self.origin);
+            if let Some(feed) = &mut self.feed {
+                if push != self.pushes[k] {
+                    feed.set_record(k, &push)?;
+                }
+                if f.visible != self.visible[k] {
+                    feed.set_visible(scene, k, f.visible)?;
+                }
+            }
+            self.pushes[k] = push;
             self.visible[k] = f.visible;
+            reordered |= self.models[k] != f.shading;
             self.models[k] = f.shading;
         }
-        self.order = draw_order(&self.models);
+        if reordered {
+            self.order = draw_order(&self.models);
+            if let Some(feed) = &mut self.feed {
+                feed.set_order(scene, &self.models, &self.order, &self.visible)?;
+            }
+        }
         Ok(())
+    }
+
+    /// Whether objects are fed indirectly (`ObjectFeed`).
+    pub fn indirect(&self) -> bool {
+        self.feed.is_some()
     }
 
     /// Whether objects can switch to `model` without a new renderer: its
@@ -550,7 +665,7 @@ impl Renderer {
             self.display = DisplayPass::new(
                 &self.device,
                 &self.targets,
-                self.enhance.as_ref().map(|e| &e.factor),
+                enhancement(self.fused, self.enhance.as_ref()),
                 display,
                 selection,
                 self.pushes.len() as u32,
@@ -576,7 +691,7 @@ impl Renderer {
                 "multisampled object ids cannot be read back".into(),
             ));
         }
-        let id = &self.targets.id;
+        let id = self.targets.id_image();
         // An id target that no submitted frame has written holds nothing.
         if id.last_access() == Access::Nothing {
             return Err(GpuError::Unsupported("no frame has been rendered to pick from".into()));
@@ -593,13 +708,15 @@ impl Renderer {
             id.forget_access();
             return Err(e);
         }
-        Ok(super::readback::words(buf.mapped()).collect())
+        super::readback::decode_ids(id.desc.format, buf.mapped())
     }
 
     pub fn upload_stats(&self) -> UploadStats {
         UploadStats {
             geometry_bytes: self.geometry.bytes_uploaded,
             transfer_bytes: self.transfer.as_ref().map_or(0, |t| t.bytes_uploaded),
+            record_bytes: self.feed.as_ref().map_or(0, |f| f.record_bytes),
+            command_bytes: self.feed.as_ref().map_or(0, |f| f.command_bytes),
         }
     }
 }
