@@ -1,8 +1,8 @@
 //! `projtex bench obb`: oriented-box quality and speed per method.
 //!
 //! Every object of the shared models and a set of generated, randomly
-//! rotated parts gets a box from each method and from the slow reference
-//! search. Quality is the ratio of a method's box volume to the
+//! rotated parts gets a box from each method and from the exact algorithm
+//! (the reference). Quality is the ratio of a method's box volume to the
 //! reference's (surface area for flat objects, whose volume is zero);
 //! speed is the median over repetitions of the time one thread takes for
 //! the whole group, per 100,000 input vertices.
@@ -16,6 +16,7 @@ use serde_json::{json, Value};
 
 use crate::math::bounds::{diameter, longest_world_axis, Aabb, Obb, ObbMethod, EXTENT_TIE};
 use crate::math::obb_search::SplitMix64;
+use crate::scene::curved::{curved_part, CurvedKind};
 use crate::scene::shapes;
 
 /// Arguments of `projtex bench obb`.
@@ -40,15 +41,18 @@ pub struct Args {
 }
 
 /// The methods compared with the reference, baselines first.
-pub const METHODS: [ObbMethod; 4] = [
+pub const METHODS: [ObbMethod; 6] = [
     ObbMethod::World,
     ObbMethod::PcaVertices,
     ObbMethod::PcaHull,
+    ObbMethod::Unpolished,
     ObbMethod::Search,
+    ObbMethod::Reference,
 ];
 
-/// Goal of the default method: mean and worst ratio, and ms per 100k vertices.
-pub const GOAL: (f64, f64, f64) = (1.02, 1.10, 20.0);
+/// Goal of the default method: mean and worst ratio to the exact box, and
+/// ms per 100k vertices.
+pub const GOAL: (f64, f64, f64) = (1.02, 1.01, 20.0);
 
 /// The models the bench reads, relative to the models folder. The Draco
 /// model is left out: the loader refuses it.
@@ -113,12 +117,27 @@ pub fn summarise(ratios: &[f64]) -> (f64, f64, usize) {
     (mean, worst, k)
 }
 
+/// The kinds of generated parts: flat-faced and round ones first, then
+/// curved ones, whose smallest box is flush with no large face.
+pub const KINDS: [&str; 11] = [
+    "boxes",
+    "cylinders",
+    "tubes",
+    "l-brackets",
+    "gears",
+    "thin plates",
+    "revolved",
+    "nozzles",
+    "bent tubes",
+    "swept profiles",
+    "blended shells",
+];
+
 /// Generated parts of each kind, randomly rotated and placed (fixed seed).
 pub fn generated(per_kind: u32) -> Vec<Group> {
     let mut rng = SplitMix64(0x0BB_BE7C);
     let mut groups = Vec::new();
-    let kinds = ["boxes", "cylinders", "tubes", "l-brackets", "gears", "thin plates"];
-    for (kind, name) in kinds.iter().enumerate() {
+    for (kind, name) in KINDS.iter().enumerate() {
         let mut items = Vec::new();
         for k in 0..per_kind {
             let mut u = |lo: f64, hi: f64| lo + (hi - lo) * rng.unit();
@@ -137,10 +156,22 @@ pub fn generated(per_kind: u32) -> Vec<Group> {
                     let root = u(0.5, 3.0);
                     shapes::gear(root, root * u(1.05, 1.3), u(8.0, 60.0) as u32, u(0.1, 2.0), root * 0.4)
                 }
-                _ => {
+                5 => {
                     let (a, b) = (u(1.0, 8.0), u(1.0, 8.0));
                     shapes::cuboid(DVec3::new(a, b, a.min(b) * u(0.002, 0.05)))
                 }
+                6 => curved_part(CurvedKind::Revolved, &mut u),
+                7 => curved_part(CurvedKind::Nozzle, &mut u),
+                8 => curved_part(CurvedKind::BentTube, &mut u),
+                9 => curved_part(CurvedKind::Swept, &mut u),
+                _ => curved_part(
+                    if k % 2 == 0 {
+                        CurvedKind::RoundedBox
+                    } else {
+                        CurvedKind::Sheet
+                    },
+                    &mut u,
+                ),
             };
             let rot = rng.rotation().unwrap_or(DQuat::IDENTITY);
             let at = DVec3::new(rng.unit(), rng.unit(), rng.unit()) * 2000.0 - 1000.0;
@@ -193,15 +224,19 @@ fn default_models_dir() -> PathBuf {
         .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/models"))
 }
 
-/// Median wall time of `repeat` runs of `f`, in milliseconds.
+/// Median wall time of `repeat` runs of `f`, in milliseconds. A run of
+/// over a second is timed once: noise is small against it, and the slow
+/// searches would otherwise dominate the bench's own run time.
 fn median_ms(repeat: u32, mut f: impl FnMut()) -> f64 {
-    let mut t: Vec<f64> = (0..repeat.max(1))
-        .map(|_| {
-            let start = Instant::now();
-            f();
-            start.elapsed().as_secs_f64() * 1e3
-        })
-        .collect();
+    let mut t: Vec<f64> = Vec::new();
+    for _ in 0..repeat.max(1) {
+        let start = Instant::now();
+        f();
+        t.push(start.elapsed().as_secs_f64() * 1e3);
+        if t[0] > 1e3 {
+            break;
+        }
+    }
     t.sort_by(f64::total_cmp);
     t[t.len() / 2]
 }
@@ -214,7 +249,7 @@ fn measure_group(g: &Group, repeat: u32) -> (Vec<Figures>, f64) {
     let refs: Vec<Obb> = g
         .items
         .iter()
-        .map(|i| Obb::fit_with(&i.points, ObbMethod::Reference))
+        .map(|i| Obb::fit_with(&i.points, ObbMethod::Exact))
         .collect();
     let ref_ms = start.elapsed().as_secs_f64() * 1e3;
     let figures = METHODS
@@ -391,7 +426,7 @@ impl Report {
         for n in &self.notes {
             s += &format!("note: {n}\n");
         }
-        s += "box volume / reference volume (area for flat objects), and ms per 100,000 vertices on one thread\n\n";
+        s += "box volume / exact minimum volume (area for flat objects), and ms per 100,000 vertices on one thread\n\n";
         s += &format!(
             "{:<22} {:>7} {:>9}  {:<13} {:>7} {:>7} {:>7} {:>9}\n",
             "group", "objects", "vertices", "method", "mean", "worst", "best", "ms/100k"
@@ -410,7 +445,7 @@ impl Report {
             }
             s += &format!(
                 "{:<22} {:>7} {:>9}  {:<13} {:>7} {:>7} {:>7} {:>9.0}\n",
-                "", "", "", "reference", "1", "1", "1", r.reference_ms_per_100k
+                "", "", "", "exact", "1", "1", "1", r.reference_ms_per_100k
             );
         }
         if let Some(all) = self.rows.last() {
@@ -418,8 +453,17 @@ impl Report {
             for f in &all.figures {
                 s += &format!("  {:<13} {:.4}  {}\n", f.method, f.worst, f.worst_item);
             }
-            if let Some(f) = all.figures.iter().find(|f| f.method == ObbMethod::Search.name()) {
+            let best = all.figures.iter().map(|f| f.best).fold(f64::INFINITY, f64::min);
+            s += &format!("  smallest ratio of any method: {best:.9} (below 1: a box smaller than the exact one)\n");
+            let time = |m: ObbMethod| all.figures.iter().find(|f| f.method == m.name());
+            if let Some(f) = time(ObbMethod::Search) {
                 s += &format!("\n{}\n", goal_line(f));
+                if let Some(u) = time(ObbMethod::Unpolished).filter(|u| u.ms_per_100k > 0.0) {
+                    s += &format!(
+                        "time of search / unpolished in this run: {:.2}\n",
+                        f.ms_per_100k / u.ms_per_100k
+                    );
+                }
             }
         }
         s += "\ndirection sources: objects whose longest box extent ties within 1%, and whose\n";
@@ -550,7 +594,7 @@ mod tests {
     #[test]
     fn generated_parts_are_fixed() {
         let (a, b) = (generated(2), generated(2));
-        assert_eq!(a.len(), 6);
+        assert_eq!(a.len(), KINDS.len());
         for (x, y) in a.iter().zip(&b) {
             assert_eq!(x.items.len(), 2);
             for (i, j) in x.items.iter().zip(&y.items) {

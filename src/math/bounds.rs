@@ -16,6 +16,7 @@ use glam::DVec3;
 
 use super::frames::{self, Frame, WORLD};
 use super::hull::Hull;
+use super::obb_exact;
 use super::obb_search::{self, Effort};
 
 /// Extents closer than this fraction of the larger one count as equal when
@@ -45,17 +46,26 @@ pub enum ObbMethod {
     PcaHull,
     /// The hull-based search (the default).
     Search,
-    /// The slow, thorough search that tests and the benchmark compare with.
+    /// The search without its polish (the default until curved parts were
+    /// measured), for the benchmark to compare and time against.
+    Unpolished,
+    /// The slow, thorough search that was the benchmark's reference before
+    /// the exact method; kept to show that it never beats the exact one.
     Reference,
+    /// The exact minimum-volume box (Jylänki 2015, [`super::obb_exact`]),
+    /// which tests and the benchmark compare with.
+    Exact,
 }
 
 impl ObbMethod {
-    pub const ALL: [Self; 5] = [
+    pub const ALL: [Self; 7] = [
         Self::World,
         Self::PcaVertices,
         Self::PcaHull,
         Self::Search,
+        Self::Unpolished,
         Self::Reference,
+        Self::Exact,
     ];
 
     pub fn name(self) -> &'static str {
@@ -64,7 +74,9 @@ impl ObbMethod {
             Self::PcaVertices => "pca-vertices",
             Self::PcaHull => "pca-hull",
             Self::Search => "search",
-            Self::Reference => "reference",
+            Self::Unpolished => "unpolished",
+            Self::Reference => "search-ref",
+            Self::Exact => "exact",
         }
     }
 }
@@ -147,18 +159,24 @@ impl Obb {
                 pca_axes(&finite)
             }
             ObbMethod::PcaHull => frames::pca_frame(&Hull::new(points)),
-            ObbMethod::Search => {
-                let found = Self::around(points, obb_search::search(&Hull::new(points), &Effort::DEFAULT));
-                let world = Self::around(points, WORLD);
-                return if world.measure_against(&found) <= found.measure_against(&found) * (1.0 + WORLD_SNAP) {
-                    world
-                } else {
-                    found
-                };
-            }
+            ObbMethod::Search => return Self::searched(points, &Effort::DEFAULT),
+            ObbMethod::Unpolished => return Self::searched(points, &Effort::UNPOLISHED),
             ObbMethod::Reference => obb_search::search(&Hull::new(points), &Effort::REFERENCE),
+            ObbMethod::Exact => obb_exact::exact(&Hull::new(points)),
         };
         Self::around(points, axes)
+    }
+
+    /// The search's box, or the axis-aligned one when that is at most
+    /// [`WORLD_SNAP`] larger.
+    fn searched(points: &[DVec3], effort: &Effort) -> Self {
+        let found = Self::around(points, obb_search::search(&Hull::new(points), effort));
+        let world = Self::around(points, WORLD);
+        if world.measure_against(&found) <= found.measure_against(&found) * (1.0 + WORLD_SNAP) {
+            world
+        } else {
+            found
+        }
     }
 
     /// The tightest box with the given orthonormal axes, its axes ordered
@@ -460,6 +478,34 @@ mod tests {
     }
 
     #[test]
+    fn search_is_within_a_percent_of_the_exact_box_on_curved_parts() {
+        let mut r = obb_search::SplitMix64(17);
+        let mut u = |lo: f64, hi: f64| lo + (hi - lo) * r.unit();
+        use crate::scene::curved::{curved_part, CurvedKind};
+        for kind in [
+            CurvedKind::BentTube,
+            CurvedKind::Swept,
+            CurvedKind::Sheet,
+            CurvedKind::Nozzle,
+        ] {
+            let part = curved_part(kind, &mut u);
+            let q = DQuat::from_euler(glam::EulerRot::XYZ, u(0.0, 6.0), u(0.0, 6.0), u(0.0, 6.0));
+            let pts: Vec<DVec3> = part.positions.iter().map(|&p| q * p).collect();
+            let (s, e) = (Obb::fit(&pts), Obb::fit_with(&pts, ObbMethod::Exact));
+            assert!(
+                s.volume() <= e.volume() * 1.01,
+                "{kind:?}: {} vs exact {}",
+                s.volume(),
+                e.volume()
+            );
+            assert!(
+                e.volume() <= s.volume() * (1.0 + 1e-9),
+                "{kind:?}: the exact box is the smallest"
+            );
+        }
+    }
+
+    #[test]
     fn search_is_close_to_the_reference() {
         let mut r = lcg(9);
         let parts = [
@@ -471,16 +517,16 @@ mod tests {
         for part in parts {
             let q = DQuat::from_euler(glam::EulerRot::XYZ, r() * 6.0, r() * 6.0, r() * 6.0);
             let pts: Vec<DVec3> = part.positions.iter().map(|&p| q * p).collect();
-            let (s, refr) = (Obb::fit(&pts), Obb::fit_with(&pts, ObbMethod::Reference));
+            let (s, refr) = (Obb::fit(&pts), Obb::fit_with(&pts, ObbMethod::Exact));
             assert!(
-                s.volume() <= refr.volume() * 1.02,
+                s.volume() <= refr.volume() * 1.01,
                 "{} vs {}: {s:?} {refr:?}",
                 s.volume(),
                 refr.volume()
             );
             assert!(
                 refr.volume() <= s.volume() * (1.0 + 1e-9),
-                "the reference is never worse"
+                "the exact box is never larger"
             );
         }
     }

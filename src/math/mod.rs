@@ -9,6 +9,7 @@ pub mod eigen;
 pub mod frames;
 pub mod gradient;
 pub mod hull;
+pub mod obb_exact;
 pub mod obb_search;
 pub mod projector;
 mod quickhull;

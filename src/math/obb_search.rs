@@ -62,13 +62,28 @@ pub struct Effort {
     /// Measure boxes on every hull point instead of walking the hull's
     /// vertex graph (exact on any mesh, and slow).
     pub brute_force: bool,
+    /// At most this many in-plane solves polish the best box: each tilts
+    /// one of its axes a little towards another and solves about it.
+    pub polish: usize,
+    /// The first tilt of the polish (radians), halved while none helps.
+    pub polish_step: f64,
+    /// No polish for a box flush with a hull facet that covers at least
+    /// this share of the box face it lies on: the in-plane solve about the
+    /// facet's normal was exact, and such boxes are where flat-faced parts
+    /// end up (a value above 1 polishes every box).
+    pub flush_share: f64,
+    /// The polish's finest tilt (radians) for boxes that are not thin.
+    pub polish_floor: f64,
 }
 
 impl Effort {
-    /// What `Obb::fit` uses. Chosen on the benchmark: eight facets, the
-    /// PCA axes and three rounds of in-plane solves on two seeds reach a
-    /// mean ratio of 1.0000 against the reference; more facets or the
-    /// pattern search cost time and bought nothing measurable.
+    /// What `Obb::fit` uses. Chosen on the benchmark against the exact
+    /// boxes: eight facets, the PCA axes and three rounds of in-plane solves
+    /// on two seeds find flat-faced parts' boxes; the polish (at most 50
+    /// solves, tilts from 0.1 down to 0.004 radians, finer for thin boxes,
+    /// skipped for boxes flush with a large facet) finds curved parts'
+    /// within 1%, for 10 to 25% more time. More facets, random
+    /// rotations or the pattern search cost more and bought less.
     pub const DEFAULT: Self = Self {
         facets: 8,
         samples: 0,
@@ -79,6 +94,17 @@ impl Effort {
         first_step: 0.05,
         rounds: 3,
         world_solves: false,
+        polish: 50,
+        polish_step: 0.1,
+        flush_share: 0.25,
+        polish_floor: 4e-3,
+    };
+
+    /// The default without the polish: the default before curved parts
+    /// were measured, kept for the benchmark to time against.
+    pub const UNPOLISHED: Self = Self {
+        polish: 0,
+        ..Self::DEFAULT
     };
 
     /// Dense sampling of rotations, every facet up to 2000, and long local
@@ -93,6 +119,10 @@ impl Effort {
         first_step: 0.05,
         rounds: 20,
         world_solves: true,
+        polish: 0,
+        polish_step: 0.1,
+        flush_share: 2.0,
+        polish_floor: 1e-3,
     };
 }
 
@@ -170,7 +200,32 @@ pub fn search(hull: &Hull, effort: &Effort) -> Frame {
             best = (v, g);
         }
     }
+    if effort.polish > 0 && !flush_with_facet(hull, &facets, &best.1, effort.flush_share) {
+        let (_, g) = ctx.polish(best.1, best.0, effort);
+        let v = box_volume(&hull.points, &g);
+        if v < best.0 * IMPROVES {
+            best = (v, g);
+        }
+    }
     best.1
+}
+
+/// Whether the box on `f` lies flush with one of the largest facets, which
+/// covers at least `share` of the box face it lies on.
+fn flush_with_facet(hull: &Hull, facets: &[(DVec3, f64)], f: &Frame, share: f64) -> bool {
+    let mut lo = DVec3::splat(f64::INFINITY);
+    let mut hi = DVec3::splat(f64::NEG_INFINITY);
+    for p in &hull.points {
+        let c = DVec3::new(p.dot(f[0]), p.dot(f[1]), p.dot(f[2]));
+        lo = lo.min(c);
+        hi = hi.max(c);
+    }
+    let e = hi - lo;
+    let faces = [e.y * e.z, e.z * e.x, e.x * e.y];
+    facets
+        .iter()
+        .take(8)
+        .any(|&(n, area)| (0..3).any(|k| n.dot(f[k]).abs() > 1.0 - 1e-9 && area >= share * faces[k]))
 }
 
 /// Whether two frames describe the same box orientation (up to the order
@@ -207,8 +262,9 @@ impl SplitMix64 {
 }
 
 /// What one search needs on a solid hull: scratch space for in-plane
-/// solves, and the vertex graph for fast box measurement.
-struct Context<'h> {
+/// solves, and the vertex graph for fast box measurement. The exact
+/// search ([`super::obb_exact`]) shares it.
+pub(super) struct Context<'h> {
     hull: &'h Hull,
     /// Each facet's normal times its area.
     facet_areas: Vec<DVec3>,
@@ -228,10 +284,12 @@ struct Context<'h> {
     poly_idx: Vec<u32>,
     poly: Vec<DVec2>,
     solved: Vec<DVec3>,
+    /// In-plane solves that got past the lower bound, for budgets.
+    solves: usize,
 }
 
 impl<'h> Context<'h> {
-    fn new(hull: &'h Hull, brute_force: bool, facets: &[(DVec3, f64)]) -> Self {
+    pub(super) fn new(hull: &'h Hull, brute_force: bool, facets: &[(DVec3, f64)]) -> Self {
         // Small hulls are measured point by point, which beats walking them.
         let brute_force = brute_force || hull.points.len() <= SMALL_HULL;
         let (offsets, targets) = if brute_force {
@@ -260,6 +318,7 @@ impl<'h> Context<'h> {
             poly_idx: Vec::new(),
             poly: Vec::new(),
             solved: Vec::new(),
+            solves: 0,
         }
     }
 
@@ -314,7 +373,7 @@ impl<'h> Context<'h> {
         }
     }
 
-    fn volume(&mut self, f: &Frame) -> f64 {
+    pub(super) fn volume(&mut self, f: &Frame) -> f64 {
         if self.brute_force {
             return box_volume(&self.hull.points, f);
         }
@@ -362,6 +421,12 @@ impl<'h> Context<'h> {
             return None;
         }
         self.solved.push(n);
+        self.solve_axis(n, bound)
+    }
+
+    /// [`Self::best_in_plane`] about a unit axis, without the check for
+    /// axes solved before (the exact search dedups its own, far more many).
+    pub(super) fn solve_axis(&mut self, n: DVec3, bound: f64) -> Option<(f64, Frame)> {
         let height = self.height(n);
         if bound.is_finite() {
             let shadow = 0.5 * self.facet_areas.iter().map(|a| a.dot(n).abs()).sum::<f64>();
@@ -369,6 +434,7 @@ impl<'h> Context<'h> {
                 return None;
             }
         }
+        self.solves += 1;
         let h = self.hull;
         let (b1, b2) = n.any_orthonormal_pair();
         self.flat.clear();
@@ -422,10 +488,50 @@ impl<'h> Context<'h> {
         v.is_finite().then_some((v, f))
     }
 
+    /// Where coordinate descent stalls, every in-plane solve about the
+    /// box's own axes gives the box back, yet tilting an axis can still
+    /// help: the best box about a tilted axis is solved exactly. Tilts
+    /// start at `polish_step` and halve when none helps.
+    pub(super) fn polish(&mut self, mut f: Frame, mut vol: f64, effort: &Effort) -> (f64, Frame) {
+        // A thin box's volume hangs on its thin axis to within the ratio of
+        // its extents, so the tilts go that much finer. Coarse tilts of a
+        // thin box fail on the lower bound, which costs little, so only
+        // solves past it count against the budget.
+        let ext = [self.height(f[0]), self.height(f[1]), self.height(f[2])];
+        let lo = ext.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = ext.iter().copied().fold(0.0, f64::max);
+        let floor = if hi > 0.0 {
+            (0.01 * lo / hi).clamp(1e-7, 1e-3)
+        } else {
+            1e-3
+        };
+        let mut step = effort.polish_step;
+        let first = self.solves;
+        while step >= floor && self.solves - first < effort.polish {
+            let mut moved = false;
+            'trial: for j in 0..3 {
+                for sign in [1.0, -1.0] {
+                    let n = DQuat::from_axis_angle(f[j], sign * step) * f[(j + 1) % 3];
+                    if let Some((v, g)) = self.solve_axis(n, vol) {
+                        if v < vol * IMPROVES {
+                            (f, vol) = (g, v);
+                            moved = true;
+                            break 'trial;
+                        }
+                    }
+                }
+            }
+            if !moved {
+                step *= 0.5;
+            }
+        }
+        (vol, f)
+    }
+
     /// Local search on rotations from `f`: pattern search over small
     /// rotations about the box axes and their diagonals, step halving, then
     /// the exact in-plane solve about each axis; repeated while either helps.
-    fn refine(&mut self, mut f: Frame, mut vol: f64, effort: &Effort) -> (f64, Frame) {
+    pub(super) fn refine(&mut self, mut f: Frame, mut vol: f64, effort: &Effort) -> (f64, Frame) {
         let mut evaluations = 0usize;
         let mut step = effort.first_step;
         for _ in 0..effort.rounds {

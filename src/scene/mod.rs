@@ -2,6 +2,7 @@
 //! the scene centre, their bounds and their default projectors.
 
 pub mod builder;
+pub mod curved;
 pub mod default_scene;
 pub mod gltf_loader;
 pub mod shapes;
