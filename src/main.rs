@@ -43,8 +43,10 @@ enum Command {
 enum BenchCommand {
     /// Error against the f64 reference against GPU time, per way of evaluating the gradient.
     Accuracy(projtex::bench::accuracy::Args),
-    /// Oriented-box volume against a thorough reference, and time per 100,000 vertices.
+    /// Oriented-box volume against the exact minimum, and time per 100,000 vertices.
     Obb(projtex::bench::obb::Args),
+    /// The paper's initial styles against contrast-aware ones: tones near the background, weak borders.
+    Defaults(projtex::bench::defaults::Args),
     /// Frames per second of every shading model on the paper's datasets (its Table 2).
     Shading(projtex::bench::shading::Args),
     /// CPU and GPU cost per object, for four ways of getting per-object parameters to the shaders.
@@ -114,6 +116,7 @@ fn run() -> Result<ExitCode> {
             match which {
                 BenchCommand::Accuracy(a) => projtex::bench::accuracy::run(&a)?,
                 BenchCommand::Obb(a) => projtex::bench::obb::run(&a)?,
+                BenchCommand::Defaults(a) => projtex::bench::defaults::run(&a)?,
                 BenchCommand::Shading(a) => projtex::bench::shading::run(&a)?,
                 BenchCommand::Overhead(a) => projtex::bench::overhead::run(&a)?,
             }

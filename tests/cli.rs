@@ -183,7 +183,7 @@ fn bench_obb_reports_json_and_fails_clearly_when_empty() {
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let groups = v["groups"].as_array().unwrap();
     assert_eq!(groups.last().unwrap()["group"], "all");
-    assert_eq!(groups.last().unwrap()["objects"], 6);
+    assert_eq!(groups.last().unwrap()["objects"], 11);
     for g in groups {
         for m in g["methods"].as_array().unwrap() {
             let worst = m["worst_ratio"].as_f64().unwrap();
@@ -192,5 +192,13 @@ fn bench_obb_reports_json_and_fails_clearly_when_empty() {
     }
     assert_eq!(v["goal"]["method"], "search");
     assert_eq!(v["notes"].as_array().unwrap().len(), 4, "one note per missing model");
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn bench_defaults_fails_clearly_without_models() {
+    let d = temp_dir("cli-bench-defaults");
+    let o = projtex(&d, &["bench", "defaults", "--models", "missing"]);
+    assert_clean_failure(&o, &["no model could be loaded", "missing"]);
     std::fs::remove_dir_all(&d).ok();
 }

@@ -3,6 +3,7 @@
 
 pub mod accuracy;
 pub mod datasets;
+pub mod defaults;
 pub mod measure;
 pub mod obb;
 pub mod overhead;

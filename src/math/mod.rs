@@ -4,6 +4,7 @@
 //! against it; where the shader computes in f32, an f32 mirror of the GLSL
 //! sits beside the reference.
 
+pub mod adjacency;
 pub mod bounds;
 pub mod eigen;
 pub mod frames;

@@ -13,6 +13,7 @@ use glam::DVec3;
 use serde::de;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
+use super::contrast::Contrast;
 use super::values::{Array, Checked, Count, Finite, FormatError, Name, Named, Obj, Rule};
 use super::{Selector, Style, StyleError};
 use crate::look::{check_range, DirectionSource, EdgeSettings, Look, ObjectStyle, UnsharpSettings, UNIT};
@@ -57,6 +58,17 @@ impl Named for ShadingModel {
     }
 }
 
+impl Named for Contrast {
+    const WHAT: &'static str = "contrast";
+    const ALL: &'static [Self] = &[Contrast::Auto, Contrast::Paper];
+    fn name(self) -> &'static str {
+        match self {
+            Contrast::Auto => "auto",
+            Contrast::Paper => "paper",
+        }
+    }
+}
+
 impl Named for Formula {
     const WHAT: &'static str = "formula";
     const ALL: &'static [Self] = &[Formula::Canonical, Formula::PaperListing];
@@ -97,6 +109,49 @@ pub struct Patch {
     pub visible: Option<bool>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub shading: Option<Name<ShadingModel>>,
+}
+
+/// `defaults`: a patch's keys and how the initial styles are chosen, which
+/// is a choice for the whole scene and so has no place in an override.
+#[derive(Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct DefaultsEntry {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub contrast: Option<Name<Contrast>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gradient: Option<Obj<GradientEntry>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub transfer: Option<TransferEntry>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub projector: Option<Obj<ProjectorEntry>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub visible: Option<bool>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub shading: Option<Name<ShadingModel>>,
+}
+
+impl DefaultsEntry {
+    pub fn split(self) -> (Option<Contrast>, Patch) {
+        let patch = Patch {
+            gradient: self.gradient,
+            transfer: self.transfer,
+            projector: self.projector,
+            visible: self.visible,
+            shading: self.shading,
+        };
+        (self.contrast.map(|c| c.0), patch)
+    }
+
+    pub fn join(contrast: Contrast, p: Patch) -> Self {
+        Self {
+            contrast: Some(Name(contrast)),
+            gradient: p.gradient,
+            transfer: p.transfer,
+            projector: p.projector,
+            visible: p.visible,
+            shading: p.shading,
+        }
+    }
 }
 
 /// `objects[k]`: a selector, written first, and a patch's keys.
@@ -420,7 +475,7 @@ impl<'de> Deserialize<'de> for Texels {
 #[serde(deny_unknown_fields)]
 pub struct StyleFile {
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub defaults: Option<Obj<Patch>>,
+    pub defaults: Option<Obj<DefaultsEntry>>,
     #[serde(default)]
     pub objects: Vec<Obj<ObjectEntry>>,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -441,8 +496,10 @@ impl StyleFile {
             ..Style::default()
         };
         if let Some(Obj(d)) = self.defaults {
-            let patch = d.into_object_style(base).map_err(|e| err(e.under("defaults")))?;
+            let (contrast, patch) = d.split();
+            let patch = patch.into_object_style(base).map_err(|e| err(e.under("defaults")))?;
             style.defaults.overlay(&patch);
+            style.contrast = contrast.unwrap_or(style.contrast);
         }
         for (k, Obj(o)) in self.objects.into_iter().enumerate() {
             let at = format!("objects[{k}]");

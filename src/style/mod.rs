@@ -5,6 +5,7 @@
 //! - `format`: the file's serde types, and the check each value gets;
 //! - `values`: checked values shared with script files;
 //! - `resolve`: selectors, defaults and overrides → per-object feature sets;
+//! - `contrast`: the levels nothing sets, per object (`"contrast"`);
 //! - `writer`: a style as a file again (what an edited session saves).
 //!
 //! What the renderer and the interaction see is [`crate::look`].
@@ -12,6 +13,7 @@
 //! ```json
 //! {
 //!   "defaults": {
+//!     "contrast": "auto",
 //!     "gradient": { "q": 6, "f": 0.6, "p": 1.0, "levels": [0.25, 1.0], "formula": "canonical" },
 //!     "transfer": "none",
 //!     "projector": { "direction": "oobb", "symmetric": false, "scale": 1.0 }
@@ -41,11 +43,13 @@ use crate::math::gradient::Formula;
 use crate::shading::ShadingModel;
 use crate::transfer::TransferFn;
 
+pub mod contrast;
 pub mod format;
 pub mod resolve;
 pub mod values;
 mod writer;
 
+pub use contrast::Contrast;
 use format::StyleFile;
 use values::{FormatError, Obj};
 
@@ -80,6 +84,8 @@ pub enum Selector {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Style {
     pub file: String,
+    /// How each object's initial levels are chosen where nothing sets them.
+    pub contrast: Contrast,
     pub defaults: ObjectStyle,
     /// Each with the path of its selector in the file, for errors.
     pub overrides: Vec<(Selector, ObjectStyle, String)>,
@@ -90,11 +96,13 @@ impl Default for Style {
     fn default() -> Self {
         Self {
             file: "<built-in style>".into(),
+            contrast: Contrast::Auto,
             defaults: ObjectStyle {
                 q: Some(0.0),
                 f: Some(0.0),
                 p: Some(1.0),
-                levels: Some([0.3, 1.0]),
+                // Chosen per object by `contrast` unless a file sets them.
+                levels: None,
                 formula: Some(Formula::Canonical),
                 transfer: Some(TransferFn::None),
                 direction: Some(DirectionSource::Oobb),
@@ -260,7 +268,7 @@ mod tests {
         let lines: Vec<&str> = text.lines().collect();
         assert_eq!(lines.len(), 2 + 5 + 1 + s.overrides.len(), "{text}");
         assert!(
-            lines[1].starts_with("  \"defaults\": {\"gradient\":{\"q\":4,"),
+            lines[1].starts_with("  \"defaults\": {\"contrast\":\"auto\",\"gradient\":{\"q\":4,"),
             "{text}"
         );
         assert!(lines[3].starts_with("    {\"index\":1,\"gradient\""), "{text}");

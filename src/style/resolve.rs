@@ -4,6 +4,7 @@
 
 use glam::DVec3;
 
+use super::contrast::{auto_levels, Contrast, PAPER_LEVELS};
 use super::{Selector, Style, StyleError};
 use crate::look::{DirectionSource, FeatureSet, ObjectStyle, Resolved};
 use crate::math::gradient::GradientParams;
@@ -32,8 +33,24 @@ impl Style {
         Ok(Resolved { features, transfers })
     }
 
-    /// Every object's settings after the defaults and the overrides.
+    /// Every object's settings after the defaults and the overrides, with
+    /// the levels that neither sets chosen by [`Style::contrast`].
     pub fn per_object(&self, scene: &Scene) -> Result<Vec<ObjectStyle>, StyleError> {
+        let mut per_object = self.layered(scene)?;
+        if per_object.iter().any(|st| st.levels.is_none()) {
+            let chosen = match self.contrast {
+                Contrast::Paper => vec![PAPER_LEVELS; per_object.len()],
+                Contrast::Auto => auto_levels(self, scene)?,
+            };
+            for (st, l) in per_object.iter_mut().zip(chosen) {
+                st.levels.get_or_insert(l);
+            }
+        }
+        Ok(per_object)
+    }
+
+    /// Every object's settings after the defaults and the overrides alone.
+    fn layered(&self, scene: &Scene) -> Result<Vec<ObjectStyle>, StyleError> {
         let mut per_object = vec![self.defaults.clone(); scene.objects.len()];
         for (sel, patch, path) in &self.overrides {
             let err = |message: String| StyleError {

@@ -8,8 +8,8 @@ use serde::Serialize;
 use serde_json::ser::Formatter;
 
 use super::format::{
-    Curve, Direction, DisplayEntry, EdgesEntry, EnhanceEntry, GradientEntry, ObjectEntry, Patch, ProjectorEntry,
-    StyleFile, Texels, TransferEntry, TransferTable, UnsharpEntry,
+    Curve, DefaultsEntry, Direction, DisplayEntry, EdgesEntry, EnhanceEntry, GradientEntry, ObjectEntry, Patch,
+    ProjectorEntry, StyleFile, Texels, TransferEntry, TransferTable, UnsharpEntry,
 };
 use super::values::{Array, Checked, Count, Finite, Name, Obj};
 use super::{Selector, Style};
@@ -23,7 +23,7 @@ impl Style {
         let look = &self.look;
         let (e, u, d) = (&look.edges, &look.unsharp, &look.display);
         StyleFile {
-            defaults: Some(Obj(Patch::from(&self.defaults))),
+            defaults: Some(Obj(DefaultsEntry::join(self.contrast, Patch::from(&self.defaults)))),
             objects: self
                 .overrides
                 .iter()

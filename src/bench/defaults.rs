@@ -1,0 +1,335 @@
+//! `projtex bench defaults`: how well the initial styles read, the paper's
+//! heuristics against `"contrast": "auto"`, on every shared model at the
+//! default camera.
+//!
+//! Both are rendered without edges and unsharp masking, so that what is
+//! measured is the tone the styles give (edges darken borders whatever the
+//! tones are). Per model and mode:
+//! - the share of object pixels within 5/255 of the background;
+//! - over all pairs of neighbouring pixels (right and below) that belong to
+//!   two different objects, the share whose tones differ by less than 8/255;
+//! - the time the defaults take: the oriented boxes of every object (their
+//!   longest axes are the initial directions) and resolving the style,
+//!   which for `auto` includes finding where parts meet and choosing levels.
+//!
+//! And once per model, the default box's worst volume ratio against the
+//! exact minimum ([`crate::math::obb_exact`]).
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use serde_json::{json, Value};
+
+use crate::app::{load_scene, render_scene, RenderJob};
+use crate::math::bounds::{Obb, ObbMethod};
+use crate::scene::Scene;
+use crate::style::{Contrast, Style};
+
+#[derive(clap::Args, Debug, Clone)]
+pub struct Args {
+    /// Print one JSON object instead of the table.
+    #[arg(long)]
+    pub json: bool,
+    /// The shared models folder (default: `$PROJTEX_MODELS`, else
+    /// `../shared/models` beside the source tree).
+    #[arg(long)]
+    pub models: Option<PathBuf>,
+    #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(16..))]
+    pub width: u32,
+    #[arg(long, default_value_t = 768, value_parser = clap::value_parser!(u32).range(16..))]
+    pub height: u32,
+    /// Use the device whose name contains this text.
+    #[arg(long)]
+    pub device: Option<String>,
+}
+
+/// The models measured, relative to the models folder (the Draco gearbox
+/// is refused by the loader).
+pub const MODELS: [&str; 5] = [
+    "2CylinderEngine/2CylinderEngine.gltf",
+    "OpenMATERIAL_truck/truck_example.gltf",
+    "ToyCar/ToyCar.gltf",
+    "WestRiverSideHospital/electrical.gltf",
+    "GearboxAssy-draco/GearboxAssy.gltf",
+];
+
+/// Goals: near-background share at most this on every model ...
+pub const NEAR_BACKGROUND_GOAL: f64 = 0.02;
+/// ... and weak borders at most this share of the paper's.
+pub const WEAK_BORDER_GOAL: f64 = 0.5;
+
+/// Within this many code values of the background, a pixel is lost in it.
+pub const NEAR_BACKGROUND: u8 = 5;
+/// Below this many code values, a border between two objects is weak.
+pub const WEAK_BORDER: u8 = 8;
+
+/// What one render shows.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Tones {
+    pub object_pixels: u64,
+    pub near_background: u64,
+    pub border_pairs: u64,
+    pub weak_borders: u64,
+}
+
+impl Tones {
+    pub fn near_background_share(&self) -> f64 {
+        self.near_background as f64 / self.object_pixels.max(1) as f64
+    }
+
+    pub fn weak_border_share(&self) -> f64 {
+        self.weak_borders as f64 / self.border_pairs.max(1) as f64
+    }
+}
+
+/// Counts the tones of an image (gray, channel 0) against the background
+/// code value, with the object id of every pixel (0: background).
+pub fn count_tones(gray: &[u8], ids: &[u32], width: usize, background: u8) -> Tones {
+    let mut t = Tones::default();
+    let height = ids.len().checked_div(width).unwrap_or(0);
+    for y in 0..height {
+        for x in 0..width {
+            let i = y * width + x;
+            if ids[i] == 0 {
+                continue;
+            }
+            t.object_pixels += 1;
+            t.near_background += u64::from(gray[i].abs_diff(background) <= NEAR_BACKGROUND);
+            let right = (x + 1 < width).then_some(i + 1);
+            let below = (y + 1 < height).then_some(i + width);
+            for j in [right, below].into_iter().flatten() {
+                if ids[j] != 0 && ids[j] != ids[i] {
+                    t.border_pairs += 1;
+                    t.weak_borders += u64::from(gray[i].abs_diff(gray[j]) < WEAK_BORDER);
+                }
+            }
+        }
+    }
+    t
+}
+
+/// One model's figures.
+#[derive(Clone, Debug)]
+pub struct Row {
+    pub model: String,
+    pub objects: usize,
+    /// Paper, then auto.
+    pub modes: Vec<(Contrast, Tones, f64)>,
+    pub obb_ms: f64,
+    pub obb_worst: f64,
+    pub obb_worst_object: String,
+}
+
+fn mode_name(c: Contrast) -> &'static str {
+    match c {
+        Contrast::Auto => "auto",
+        Contrast::Paper => "paper",
+    }
+}
+
+/// Renders the scene in one mode and counts its tones; also the time the
+/// style takes to resolve.
+fn measure_mode(scene: &Scene, contrast: Contrast, args: &Args) -> Result<(Tones, f64)> {
+    let style = Style {
+        contrast,
+        ..Style::default()
+    };
+    let start = Instant::now();
+    style.resolve(scene)?;
+    let resolve_ms = start.elapsed().as_secs_f64() * 1e3;
+    let job = RenderJob {
+        no_edges: true,
+        no_unsharp: true,
+        read_gbuffer: true,
+        device: args.device.clone(),
+        ..RenderJob::new([args.width, args.height])
+    };
+    let background = (style.look.display.background[0] * 255.0).round() as u8;
+    let report = render_scene(scene.clone(), style, &job)?;
+    let g = report.gbuffer.as_ref().context("the render reads the G-buffer back")?;
+    let gray: Vec<u8> = report.image.pixels().map(|p| p.0[0]).collect();
+    Ok((count_tones(&gray, &g.ids, g.extent[0] as usize, background), resolve_ms))
+}
+
+/// The default boxes' time and their worst ratio against the exact ones.
+fn measure_boxes(scene: &Scene) -> (f64, f64, String) {
+    let points: Vec<Vec<_>> = scene.objects.iter().map(|o| scene.object_points(o).collect()).collect();
+    let start = Instant::now();
+    let fits: Vec<Obb> = points.iter().map(|p| Obb::fit(p)).collect();
+    let ms = start.elapsed().as_secs_f64() * 1e3;
+    let mut worst = (1.0f64, String::new());
+    for ((o, p), fit) in scene.objects.iter().zip(&points).zip(&fits) {
+        let exact = Obb::fit_with(p, ObbMethod::Exact);
+        let r = crate::bench::obb::ratio(fit, &exact);
+        if r > worst.0 {
+            worst = (r, format!("{} (id {})", o.name, o.id));
+        }
+    }
+    (ms, worst.0, worst.1)
+}
+
+fn default_models_dir() -> PathBuf {
+    std::env::var_os("PROJTEX_MODELS")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/models"))
+}
+
+pub fn run(args: &Args) -> Result<()> {
+    let dir = args.models.clone().unwrap_or_else(default_models_dir);
+    let mut notes = Vec::new();
+    let mut rows = Vec::new();
+    for rel in MODELS {
+        let path = dir.join(rel);
+        let scene = match load_scene(Some(&path)) {
+            Ok(s) => s,
+            Err(e) => {
+                notes.push(format!("skipped {}: {e:#}", path.display()));
+                continue;
+            }
+        };
+        let mut modes = Vec::new();
+        for c in [Contrast::Paper, Contrast::Auto] {
+            let (tones, ms) = measure_mode(&scene, c, args).with_context(|| format!("{rel} ({})", mode_name(c)))?;
+            modes.push((c, tones, ms));
+        }
+        let (obb_ms, obb_worst, obb_worst_object) = measure_boxes(&scene);
+        rows.push(Row {
+            model: Path::new(rel)
+                .parent()
+                .and_then(|p| p.to_str())
+                .unwrap_or(rel)
+                .to_owned(),
+            objects: scene.objects.len(),
+            modes,
+            obb_ms,
+            obb_worst,
+            obb_worst_object,
+        });
+    }
+    if rows.is_empty() {
+        anyhow::bail!("bench defaults: no model could be loaded from {}", dir.display());
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&to_json(&rows, &notes))?);
+    } else {
+        print!("{}", table(&rows, &notes));
+    }
+    Ok(())
+}
+
+/// Whether the goals hold on a row: returns (near background, weak borders).
+pub fn goals(r: &Row) -> (bool, bool) {
+    let get = |c: Contrast| r.modes.iter().find(|m| m.0 == c).map(|m| m.1);
+    match (get(Contrast::Paper), get(Contrast::Auto)) {
+        (Some(p), Some(a)) => (
+            a.near_background_share() <= NEAR_BACKGROUND_GOAL,
+            a.weak_border_share() <= p.weak_border_share() * WEAK_BORDER_GOAL,
+        ),
+        _ => (false, false),
+    }
+}
+
+pub fn table(rows: &[Row], notes: &[String]) -> String {
+    let mut s = String::new();
+    for n in notes {
+        s += &format!("note: {n}\n");
+    }
+    s += &format!(
+        "object pixels within {NEAR_BACKGROUND}/255 of the background, and borders between objects whose tones differ\nby less than {WEAK_BORDER}/255 (neighbouring pixel pairs), without edges and unsharp masking\n\n"
+    );
+    s += &format!(
+        "{:<22} {:>7}  {:<6} {:>9} {:>10} {:>9} {:>11}  {:>9} {:>9}\n",
+        "model", "objects", "mode", "near bg", "weak bord", "borders", "resolve ms", "obb ms", "obb worst"
+    );
+    for r in rows {
+        for (k, (c, t, ms)) in r.modes.iter().enumerate() {
+            let (m, o, obb_ms, worst) = if k == 0 {
+                (
+                    r.model.clone(),
+                    r.objects.to_string(),
+                    format!("{:.1}", r.obb_ms),
+                    format!("{:.4}", r.obb_worst),
+                )
+            } else {
+                Default::default()
+            };
+            s += &format!(
+                "{:<22} {:>7}  {:<6} {:>8.2}% {:>9.2}% {:>9} {:>11.1}  {:>9} {:>9}\n",
+                m,
+                o,
+                mode_name(*c),
+                100.0 * t.near_background_share(),
+                100.0 * t.weak_border_share(),
+                t.border_pairs,
+                ms,
+                obb_ms,
+                worst
+            );
+        }
+    }
+    s += &format!("\ngoals for auto: near background <= {:.0}% on every model, weak borders at most half the paper's, obb worst <= 1.01\n", 100.0 * NEAR_BACKGROUND_GOAL);
+    for r in rows {
+        let (bg, border) = goals(r);
+        let yes = |b: bool| if b { "met" } else { "missed" };
+        s += &format!(
+            "  {:<22} near background {}, weak borders {}, obb {} (worst: {})\n",
+            r.model,
+            yes(bg),
+            yes(border),
+            yes(r.obb_worst <= 1.01),
+            r.obb_worst_object
+        );
+    }
+    s
+}
+
+pub fn to_json(rows: &[Row], notes: &[String]) -> Value {
+    let models: Vec<Value> = rows
+        .iter()
+        .map(|r| {
+            let (bg, border) = goals(r);
+            json!({
+                "model": r.model,
+                "objects": r.objects,
+                "modes": r.modes.iter().map(|(c, t, ms)| json!({
+                    "contrast": mode_name(*c),
+                    "object_pixels": t.object_pixels,
+                    "near_background_share": t.near_background_share(),
+                    "border_pairs": t.border_pairs,
+                    "weak_border_share": t.weak_border_share(),
+                    "resolve_ms": ms,
+                })).collect::<Vec<_>>(),
+                "obb_ms": r.obb_ms,
+                "obb_worst_ratio": r.obb_worst,
+                "obb_worst_object": r.obb_worst_object,
+                "goals": {"near_background": bg, "weak_borders": border, "obb": r.obb_worst <= 1.01},
+            })
+        })
+        .collect();
+    json!({
+        "notes": notes,
+        "near_background_code_values": NEAR_BACKGROUND,
+        "weak_border_code_values": WEAK_BORDER,
+        "models": models,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tones_count_background_and_borders() {
+        // 3×2: background, object 1 at 253 and 100, object 2 at 104 and 40.
+        let ids = [0, 1, 1, 0, 2, 2];
+        let gray = [255, 253, 100, 255, 104, 40];
+        let t = count_tones(&gray, &ids, 3, 255);
+        assert_eq!(t.object_pixels, 4);
+        assert_eq!(t.near_background, 1);
+        // Borders: (1,253)-(2,104) below, (1,100)-(2,40) below.
+        assert_eq!((t.border_pairs, t.weak_borders), (2, 0));
+        let t = count_tones(&[255, 100, 104, 255, 104, 40], &ids, 3, 255);
+        assert_eq!((t.border_pairs, t.weak_borders), (2, 1));
+    }
+}
