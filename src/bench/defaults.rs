@@ -1,6 +1,6 @@
 //! `projtex bench defaults`: how well the initial styles read, the paper's
-//! heuristics against `"contrast": "auto"`, on every shared model at the
-//! default camera.
+//! heuristics against `"contrast": "auto"`, on the built-in assembly and
+//! every shared model at the default camera.
 //!
 //! Both are rendered without edges and unsharp masking, so that what is
 //! measured is the tone the styles give (edges darken borders whatever the
@@ -179,27 +179,36 @@ pub fn run(args: &Args) -> Result<()> {
     let dir = args.models.clone().unwrap_or_else(default_models_dir);
     let mut notes = Vec::new();
     let mut rows = Vec::new();
-    for rel in MODELS {
-        let path = dir.join(rel);
-        let scene = match load_scene(Some(&path)) {
+    // The built-in assembly first, then the shared models.
+    let sources = std::iter::once(None).chain(MODELS.iter().map(|rel| Some(*rel)));
+    for rel in sources {
+        let loaded = match rel {
+            None => load_scene(None),
+            Some(rel) => load_scene(Some(&dir.join(rel))),
+        };
+        let scene = match loaded {
             Ok(s) => s,
             Err(e) => {
-                notes.push(format!("skipped {}: {e:#}", path.display()));
+                notes.push(format!("skipped: {e:#}"));
                 continue;
             }
         };
-        let mut modes = Vec::new();
-        for c in [Contrast::Paper, Contrast::Auto] {
-            let (tones, ms) = measure_mode(&scene, c, args).with_context(|| format!("{rel} ({})", mode_name(c)))?;
-            modes.push((c, tones, ms));
-        }
-        let (obb_ms, obb_worst, obb_worst_object) = measure_boxes(&scene);
-        rows.push(Row {
-            model: Path::new(rel)
+        let name = match rel {
+            None => "built-in assembly".to_owned(),
+            Some(rel) => Path::new(rel)
                 .parent()
                 .and_then(|p| p.to_str())
                 .unwrap_or(rel)
                 .to_owned(),
+        };
+        let mut modes = Vec::new();
+        for c in [Contrast::Paper, Contrast::Auto] {
+            let (tones, ms) = measure_mode(&scene, c, args).with_context(|| format!("{name} ({})", mode_name(c)))?;
+            modes.push((c, tones, ms));
+        }
+        let (obb_ms, obb_worst, obb_worst_object) = measure_boxes(&scene);
+        rows.push(Row {
+            model: name,
             objects: scene.objects.len(),
             modes,
             obb_ms,
@@ -207,7 +216,7 @@ pub fn run(args: &Args) -> Result<()> {
             obb_worst_object,
         });
     }
-    if rows.is_empty() {
+    if rows.len() < 2 {
         anyhow::bail!("bench defaults: no model could be loaded from {}", dir.display());
     }
     if args.json {

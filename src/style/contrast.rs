@@ -263,6 +263,94 @@ mod tests {
         }
     }
 
+    fn style(v: serde_json::Value) -> Style {
+        Style::from_value(&v, "s.json", std::path::Path::new(".")).unwrap()
+    }
+
+    /// The weak border area between parts that meet, under given levels.
+    fn weak_area(scene: &Scene, levels: &[[f64; 2]]) -> f64 {
+        let st = Style::default();
+        let unit = ObjectStyle {
+            levels: Some([0.0, 1.0]),
+            ..st.defaults.clone()
+        };
+        let t = [TransferFn::None];
+        let f: Vec<_> = scene
+            .objects
+            .iter()
+            .map(|o| st.feature_set(scene, o, &unit, 0).unwrap())
+            .collect();
+        scene_contacts(scene)
+            .iter()
+            .map(|c| {
+                let ta = level(levels[c.a as usize], f[c.a as usize].intensity(&t, c.at_a));
+                let tb = level(levels[c.b as usize], f[c.b as usize].intensity(&t, c.at_b));
+                c.area * weakness(ta - tb)
+            })
+            .sum()
+    }
+
+    #[test]
+    fn the_built_in_assembly_gets_stronger_borders_and_explicit_levels_win() {
+        let scene = crate::scene::default_scene::default_scene();
+        let auto = Style::default().per_object(&scene).unwrap();
+        let paper = style(serde_json::json!({"defaults": {"contrast": "paper"}}))
+            .per_object(&scene)
+            .unwrap();
+        assert!(paper.iter().all(|s| s.levels == Some(PAPER_LEVELS)));
+        let levels = |p: &[ObjectStyle]| p.iter().map(|s| s.levels.unwrap()).collect::<Vec<_>>();
+        let (a, p) = (weak_area(&scene, &levels(&auto)), weak_area(&scene, &levels(&paper)));
+        assert!(a < 0.5 * p, "weak border area: auto {a}, paper {p}");
+        // The same on every run.
+        assert_eq!(auto, Style::default().per_object(&scene).unwrap());
+        // An override wins for its object and moves no other.
+        let one = style(serde_json::json!({"objects": [{"index": 3, "gradient": {"levels": [0.2, 0.4]}}]}))
+            .per_object(&scene)
+            .unwrap();
+        for (k, (x, y)) in one.iter().zip(&auto).enumerate() {
+            if k == 3 {
+                assert_eq!(x.levels, Some([0.2, 0.4]));
+            } else {
+                assert_eq!(x, y, "object {k}");
+            }
+        }
+        // Levels in the defaults leave nothing to choose.
+        let all = style(serde_json::json!({"defaults": {"gradient": {"levels": [0.2, 0.9]}}}))
+            .per_object(&scene)
+            .unwrap();
+        assert!(all.iter().all(|s| s.levels == Some([0.2, 0.9])));
+        // Every choice stays within the range and away from the background.
+        let [lo, hi] = auto_range([1.0; 3]);
+        for s in &auto {
+            let [x, y] = s.levels.unwrap();
+            assert!((lo..=hi).contains(&x) && (lo..=hi).contains(&y), "{x} {y}");
+        }
+    }
+
+    #[test]
+    fn contrast_is_read_from_the_defaults_only() {
+        let e = Style::from_value(
+            &serde_json::json!({"defaults": {"contrast": "best"}}),
+            "s.json",
+            std::path::Path::new("."),
+        )
+        .unwrap_err();
+        assert_eq!(e.path, "defaults.contrast");
+        assert!(e.message.contains("auto or paper"), "{}", e.message);
+        let e = Style::from_value(
+            &serde_json::json!({"objects": [{"index": 0, "contrast": "paper"}]}),
+            "s.json",
+            std::path::Path::new("."),
+        )
+        .unwrap_err();
+        assert_eq!(e.path, "objects[0].contrast");
+        assert_eq!(Style::default().contrast, Contrast::Auto);
+        assert_eq!(
+            style(serde_json::json!({"defaults": {"contrast": "paper"}})).contrast,
+            Contrast::Paper
+        );
+    }
+
     #[test]
     fn parts_that_meet_get_different_tones() {
         // Two gradients side by side that meet along their whole length with
