@@ -6,7 +6,8 @@
 //! 1. Broad phase: parts whose bounding boxes, grown by `reach`, overlap
 //!    (sweep and prune along x).
 //! 2. Each such part's surface is sampled in rows across every triangle,
-//!    `spacing` apart (coarser when the sample budget demands).
+//!    `spacing` apart (coarser when the sample budget demands), one sample
+//!    per part and voxel of that size.
 //! 3. Narrow phase: a hash grid of the samples finds, for every sample, the
 //!    nearest sample of each other part within `reach + spacing` (two
 //!    samples of touching faces can be up to a spacing apart).

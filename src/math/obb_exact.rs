@@ -20,12 +20,13 @@
 //! with exactly two edges (O'Rourke's 1985 algorithm also minimises over
 //! that one-parameter family); neither author found such a box, and the
 //! benchmark finds none either: the old search reference never beats this
-//! one (its `best` ratio stays ≥ 1).
+//! one by more than the hull's tolerance (1e-6 of the diagonal), for which
+//! this box is exact.
 //!
 //! Cost, with E hull edges, V hull vertices and C the edges compatible with
 //! one edge: O(E²) to pair the edges, O(E·V) for the in-plane solves and
-//! O(E·C²) for the triples, so O(n³) at worst; about 0.1 s for a hull of
-//! 1,600 vertices. Only tests and the benchmark call it.
+//! O(E·C²) for the triples, so O(n³) at worst; about half a second for
+//! ToyCar's hull of 1,594 vertices. Only tests and the benchmark call it.
 
 use glam::DVec3;
 
@@ -67,15 +68,16 @@ impl Edge {
     /// Whether the unit direction `n`, perpendicular to the edge, lies on
     /// the arc (within `SLACK`).
     fn holds(&self, n: DVec3) -> bool {
-        // n = α·a + β·b with α, β >= 0; a and b span the plane across the edge.
-        let (ab, aa, bb) = (self.a.dot(self.b), 1.0, 1.0);
+        // n = α·a + β·b with α, β >= 0; the unit normals a and b span the
+        // plane across the edge.
+        let ab = self.a.dot(self.b);
         let (na, nb) = (n.dot(self.a), n.dot(self.b));
-        let det = aa * bb - ab * ab;
+        let det = 1.0 - ab * ab;
         if det <= 1e-300 {
-            return n.dot(self.a) >= 1.0 - SLACK;
+            return na >= 1.0 - SLACK;
         }
-        let alpha = (na * bb - nb * ab) / det;
-        let beta = (nb * aa - na * ab) / det;
+        let alpha = (na - nb * ab) / det;
+        let beta = (nb - na * ab) / det;
         alpha >= -SLACK && beta >= -SLACK
     }
 }
