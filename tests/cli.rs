@@ -209,7 +209,7 @@ fn bench_obb_reports_json_and_fails_clearly_when_empty() {
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let groups = v["groups"].as_array().unwrap();
     assert_eq!(groups.last().unwrap()["group"], "all");
-    assert_eq!(groups.last().unwrap()["objects"], 6);
+    assert_eq!(groups.last().unwrap()["objects"], 11);
     for g in groups {
         for m in g["methods"].as_array().unwrap() {
             let worst = m["worst_ratio"].as_f64().unwrap();
@@ -252,4 +252,12 @@ fn a_closed_pipe_ends_the_output_quietly() {
     let o = child.wait_with_output().unwrap();
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(!e.contains("panicked"), "{e}");
+}
+
+#[test]
+fn bench_defaults_fails_clearly_without_models() {
+    let d = temp_dir("cli-bench-defaults");
+    let o = projtex(&d, &["bench", "defaults", "--models", "missing"]);
+    assert_clean_failure(&o, &["no model could be loaded", "missing"]);
+    std::fs::remove_dir_all(&d).ok();
 }

@@ -4,6 +4,7 @@
 pub mod accuracy;
 pub mod chart;
 pub mod datasets;
+pub mod defaults;
 pub mod draws;
 pub mod enhance;
 pub mod measure;

@@ -4,11 +4,13 @@
 //! against it; where the shader computes in f32, an f32 mirror of the GLSL
 //! sits beside the reference.
 
+pub mod adjacency;
 pub mod bounds;
 pub mod eigen;
 pub mod frames;
 pub mod gradient;
 pub mod hull;
+pub mod obb_exact;
 pub mod obb_search;
 pub mod projector;
 mod quickhull;

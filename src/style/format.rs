@@ -15,6 +15,7 @@ use serde::{Deserialize, Deserializer, Serialize, Serializer};
 // Every optional key is left out of a saved file when unset.
 use serde_with::skip_serializing_none;
 
+use super::contrast::Contrast;
 use super::values::{Array, Checked, Count, Finite, FormatError, Name, Named, Obj, Rule};
 use super::{Selector, Style, StyleError};
 use crate::look::{check_range, DirectionSource, EdgeSettings, Look, ObjectStyle, UnsharpSettings, UNIT};
@@ -59,6 +60,17 @@ impl Named for ShadingModel {
     }
 }
 
+impl Named for Contrast {
+    const WHAT: &'static str = "contrast";
+    const ALL: &'static [Self] = &[Contrast::Auto, Contrast::Paper];
+    fn name(self) -> &'static str {
+        match self {
+            Contrast::Auto => "auto",
+            Contrast::Paper => "paper",
+        }
+    }
+}
+
 impl Named for Formula {
     const WHAT: &'static str = "formula";
     const ALL: &'static [Self] = &[Formula::Canonical, Formula::PaperListing];
@@ -95,6 +107,44 @@ pub struct Patch {
     pub projector: Option<Obj<ProjectorEntry>>,
     pub visible: Option<bool>,
     pub shading: Option<Name<ShadingModel>>,
+}
+
+/// `defaults`: a patch's keys and how the initial styles are chosen, which
+/// is a choice for the whole scene and so has no place in an override.
+#[skip_serializing_none]
+#[derive(Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct DefaultsEntry {
+    pub contrast: Option<Name<Contrast>>,
+    pub gradient: Option<Obj<GradientEntry>>,
+    pub transfer: Option<TransferEntry>,
+    pub projector: Option<Obj<ProjectorEntry>>,
+    pub visible: Option<bool>,
+    pub shading: Option<Name<ShadingModel>>,
+}
+
+impl DefaultsEntry {
+    pub fn split(self) -> (Option<Contrast>, Patch) {
+        let patch = Patch {
+            gradient: self.gradient,
+            transfer: self.transfer,
+            projector: self.projector,
+            visible: self.visible,
+            shading: self.shading,
+        };
+        (self.contrast.map(|c| c.0), patch)
+    }
+
+    pub fn join(contrast: Contrast, p: Patch) -> Self {
+        Self {
+            contrast: Some(Name(contrast)),
+            gradient: p.gradient,
+            transfer: p.transfer,
+            projector: p.projector,
+            visible: p.visible,
+            shading: p.shading,
+        }
+    }
 }
 
 /// `objects[k]`: a selector, written first, and a patch's keys.
@@ -394,7 +444,7 @@ impl<'de> Deserialize<'de> for Texels {
 #[derive(Debug, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct StyleFile {
-    pub defaults: Option<Obj<Patch>>,
+    pub defaults: Option<Obj<DefaultsEntry>>,
     #[serde(default)]
     pub objects: Vec<Obj<ObjectEntry>>,
     pub enhance: Option<Obj<EnhanceEntry>>,
@@ -412,8 +462,10 @@ impl StyleFile {
             ..Style::default()
         };
         if let Some(Obj(d)) = self.defaults {
-            let patch = d.into_object_style(base).map_err(|e| err(e.under("defaults")))?;
+            let (contrast, patch) = d.split();
+            let patch = patch.into_object_style(base).map_err(|e| err(e.under("defaults")))?;
             style.defaults.overlay(&patch);
+            style.contrast = contrast.unwrap_or(style.contrast);
         }
         for (k, Obj(o)) in self.objects.into_iter().enumerate() {
             let at = format!("objects[{k}]");
