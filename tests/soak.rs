@@ -63,14 +63,23 @@ fn replay(s: &mut Session, events: Vec<Value>) {
 #[test]
 fn frames_and_edits_do_not_grow_memory() {
     let n = count();
-    let warmup = (n / 20).clamp(1, 200);
+    // lavapipe and the allocator settle over the first few hundred frames
+    // (RSS steps by about 6 MB once, then stays flat over 10,000 frames).
+    let warmup = (n / 4).clamp(1, 500);
 
     // Frames: every 100th reads the image back as well.
     let mut s = open([64, 48]);
-    for _ in 0..warmup {
-        s.render(FrameRequest::default()).unwrap();
+    // The warm-up reads back too, so that the read-back's first allocations
+    // are made before the measurement.
+    for k in 0..warmup {
+        s.render(FrameRequest {
+            output: k % 10 == 0,
+            ..FrameRequest::default()
+        })
+        .unwrap();
     }
     let (before, t) = (rss_bytes(), Instant::now());
+    let mut samples = vec![before];
     for k in 0..n {
         let out = s
             .render(FrameRequest {
@@ -79,15 +88,16 @@ fn frames_and_edits_do_not_grow_memory() {
             })
             .unwrap();
         assert_eq!(out.image.is_some(), k % 100 == 0);
+        if k % 100 == 99 {
+            samples.push(rss_bytes());
+        }
     }
-    let grew = rss_bytes().saturating_sub(before);
-    eprintln!(
-        "{n} frames at 64×48 in {:.1} s: RSS {:.1} MB → +{:.2} MB",
+    assert_bounded(
+        &samples,
+        &format!("{n} frames at 64×48"),
         t.elapsed().as_secs_f64(),
-        before as f64 / 1e6,
-        grew as f64 / 1e6
+        100,
     );
-    assert!(grew < MAX_GROWTH, "RSS grew by {grew} bytes over {n} frames");
     close(s);
 
     // Edits: n gradient edits, each undone, redone and undone again, so the
@@ -121,30 +131,41 @@ fn frames_and_edits_do_not_grow_memory() {
         replay(&mut s, edits(start..(start + chunk).min(n)));
         s.render(FrameRequest::default()).unwrap();
         samples.push(rss_bytes());
-        if std::env::var_os("PROJTEX_SOAK_TRACE").is_some() {
-            eprintln!("after {} edits: RSS {:.2} MB", start + chunk, rss_bytes() as f64 / 1e6);
-        }
     }
-    let end = rss_bytes();
-    let grew = end.saturating_sub(before);
-    // A leak grows in every chunk; the allocator growing its heap (seen
-    // once in CI: +6 MB in one step, nothing before or after) steps once.
-    // So: few rising chunks, or little growth in all.
-    let rising = samples.windows(2).filter(|w| w[1] > w[0] + (64 << 10)).count();
-    eprintln!(
-        "{n} edits with undo/redo in {:.1} s: RSS {:.1} MB → +{:.2} MB, rising in {rising} of {} chunks of {chunk}",
+    assert_bounded(
+        &samples,
+        &format!("{n} edits with undo/redo"),
         t.elapsed().as_secs_f64(),
-        before as f64 / 1e6,
-        grew as f64 / 1e6,
-        samples.len() - 1
-    );
-    assert!(
-        grew < MAX_GROWTH || (rising <= 2 && grew < 4 * MAX_GROWTH),
-        "RSS grew by {grew} bytes over {n} edits, rising in {rising} chunks"
+        chunk,
     );
     assert!(
         s.screenshot().unwrap() == first,
         "undoing every edit restores the first image"
     );
     close(s);
+}
+
+/// RSS `samples` taken every `step` iterations stay bounded. RSS swings
+/// by several MB from sample to sample (transient allocations, the
+/// allocator trimming and growing its heap, lavapipe's pools), so the two
+/// halves' peaks are compared: a leak raises the second half's.
+fn assert_bounded(samples: &[u64], what: &str, seconds: f64, step: usize) {
+    let half = samples.len() / 2;
+    let peak = |s: &[u64]| s.iter().copied().max().unwrap_or(0);
+    let (first, second) = (peak(&samples[..half]), peak(&samples[half..]));
+    let grew = second.saturating_sub(first);
+    if std::env::var_os("PROJTEX_SOAK_TRACE").is_some() {
+        let mb: Vec<f64> = samples.iter().map(|&b| (b as f64 / 1e5).round() / 10.0).collect();
+        eprintln!("{what}: RSS every {step}: {mb:?} MB");
+    }
+    eprintln!(
+        "{what} in {seconds:.1} s: RSS peaks {:.1} MB in the first half, {:.1} MB in the second ({} samples, every {step})",
+        first as f64 / 1e6,
+        second as f64 / 1e6,
+        samples.len()
+    );
+    assert!(
+        grew < MAX_GROWTH,
+        "{what}: the RSS peak grew by {grew} bytes from the first half to the second"
+    );
 }

@@ -19,8 +19,9 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{Context, Result};
-use serde_json::{json, Value};
+use serde::Serialize;
 
+use super::report;
 use crate::app::{load_scene, render_scene, RenderJob};
 use crate::math::bounds::{Obb, ObbMethod};
 use crate::scene::Scene;
@@ -58,6 +59,9 @@ pub const MODELS: [&str; 5] = [
 pub const NEAR_BACKGROUND_GOAL: f64 = 0.02;
 /// ... and weak borders at most this share of the paper's.
 pub const WEAK_BORDER_GOAL: f64 = 0.5;
+
+/// ... and the default box at most this much larger than the exact one.
+pub const OBB_GOAL: f64 = 1.01;
 
 /// Within this many code values of the background, a pixel is lost in it.
 pub const NEAR_BACKGROUND: u8 = 5;
@@ -169,14 +173,8 @@ fn measure_boxes(scene: &Scene) -> (f64, f64, String) {
     (ms, worst.0, worst.1)
 }
 
-fn default_models_dir() -> PathBuf {
-    std::env::var_os("PROJTEX_MODELS")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/models"))
-}
-
 pub fn run(args: &Args) -> Result<()> {
-    let dir = args.models.clone().unwrap_or_else(default_models_dir);
+    let dir = args.models.clone().unwrap_or_else(super::models_dir);
     let mut notes = Vec::new();
     let mut rows = Vec::new();
     // The built-in assembly first, then the shared models.
@@ -220,9 +218,15 @@ pub fn run(args: &Args) -> Result<()> {
         anyhow::bail!("bench defaults: no model could be loaded from {}", dir.display());
     }
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&to_json(&rows, &notes))?);
+        report::print_json(&Report {
+            notes: &notes,
+            near_background_code_values: NEAR_BACKGROUND,
+            weak_border_code_values: WEAK_BORDER,
+            rows: &flat(&rows),
+            goals: &goal_rows(&rows),
+        })?;
     } else {
-        print!("{}", table(&rows, &notes));
+        print!("{}", table(&rows, &notes)?);
     }
     Ok(())
 }
@@ -239,7 +243,75 @@ pub fn goals(r: &Row) -> (bool, bool) {
     }
 }
 
-pub fn table(rows: &[Row], notes: &[String]) -> String {
+/// One printed row: a model in one mode; the boxes only on its first.
+#[derive(Serialize)]
+pub struct ModeRow {
+    pub model: String,
+    pub objects: usize,
+    pub contrast: &'static str,
+    pub object_pixels: u64,
+    pub near_background_share: f64,
+    pub border_pairs: u64,
+    pub weak_border_share: f64,
+    pub resolve_ms: f64,
+    pub obb_ms: Option<f64>,
+    pub obb_worst_ratio: Option<f64>,
+}
+
+/// Whether `auto` meets each goal on a model.
+#[derive(Serialize)]
+pub struct GoalRow {
+    pub model: String,
+    pub near_background: bool,
+    pub weak_borders: bool,
+    pub obb: bool,
+    pub obb_worst_object: String,
+}
+
+#[derive(Serialize)]
+struct Report<'a> {
+    notes: &'a [String],
+    near_background_code_values: u8,
+    weak_border_code_values: u8,
+    rows: &'a [ModeRow],
+    goals: &'a [GoalRow],
+}
+
+pub fn flat(rows: &[Row]) -> Vec<ModeRow> {
+    rows.iter()
+        .flat_map(|r| {
+            r.modes.iter().enumerate().map(move |(k, (c, t, ms))| ModeRow {
+                model: r.model.clone(),
+                objects: r.objects,
+                contrast: mode_name(*c),
+                object_pixels: t.object_pixels,
+                near_background_share: t.near_background_share(),
+                border_pairs: t.border_pairs,
+                weak_border_share: t.weak_border_share(),
+                resolve_ms: *ms,
+                obb_ms: (k == 0).then_some(r.obb_ms),
+                obb_worst_ratio: (k == 0).then_some(r.obb_worst),
+            })
+        })
+        .collect()
+}
+
+pub fn goal_rows(rows: &[Row]) -> Vec<GoalRow> {
+    rows.iter()
+        .map(|r| {
+            let (near_background, weak_borders) = goals(r);
+            GoalRow {
+                model: r.model.clone(),
+                near_background,
+                weak_borders,
+                obb: r.obb_worst <= OBB_GOAL,
+                obb_worst_object: r.obb_worst_object.clone(),
+            }
+        })
+        .collect()
+}
+
+pub fn table(rows: &[Row], notes: &[String]) -> Result<String> {
     let mut s = String::new();
     for n in notes {
         s += &format!("note: {n}\n");
@@ -247,81 +319,13 @@ pub fn table(rows: &[Row], notes: &[String]) -> String {
     s += &format!(
         "object pixels within {NEAR_BACKGROUND}/255 of the background, and borders between objects whose tones differ\nby less than {WEAK_BORDER}/255 (neighbouring pixel pairs), without edges and unsharp masking\n\n"
     );
+    s += &report::table_grouped(&flat(rows), |a, b| a.model == b.model)?;
     s += &format!(
-        "{:<22} {:>7}  {:<6} {:>9} {:>10} {:>9} {:>11}  {:>9} {:>9}\n",
-        "model", "objects", "mode", "near bg", "weak bord", "borders", "resolve ms", "obb ms", "obb worst"
+        "\ngoals for auto: near background <= {:.0}% on every model, weak borders at most half the paper's, obb worst <= {OBB_GOAL}\n\n",
+        100.0 * NEAR_BACKGROUND_GOAL
     );
-    for r in rows {
-        for (k, (c, t, ms)) in r.modes.iter().enumerate() {
-            let (m, o, obb_ms, worst) = if k == 0 {
-                (
-                    r.model.clone(),
-                    r.objects.to_string(),
-                    format!("{:.1}", r.obb_ms),
-                    format!("{:.4}", r.obb_worst),
-                )
-            } else {
-                Default::default()
-            };
-            s += &format!(
-                "{:<22} {:>7}  {:<6} {:>8.2}% {:>9.2}% {:>9} {:>11.1}  {:>9} {:>9}\n",
-                m,
-                o,
-                mode_name(*c),
-                100.0 * t.near_background_share(),
-                100.0 * t.weak_border_share(),
-                t.border_pairs,
-                ms,
-                obb_ms,
-                worst
-            );
-        }
-    }
-    s += &format!("\ngoals for auto: near background <= {:.0}% on every model, weak borders at most half the paper's, obb worst <= 1.01\n", 100.0 * NEAR_BACKGROUND_GOAL);
-    for r in rows {
-        let (bg, border) = goals(r);
-        let yes = |b: bool| if b { "met" } else { "missed" };
-        s += &format!(
-            "  {:<22} near background {}, weak borders {}, obb {} (worst: {})\n",
-            r.model,
-            yes(bg),
-            yes(border),
-            yes(r.obb_worst <= 1.01),
-            r.obb_worst_object
-        );
-    }
-    s
-}
-
-pub fn to_json(rows: &[Row], notes: &[String]) -> Value {
-    let models: Vec<Value> = rows
-        .iter()
-        .map(|r| {
-            let (bg, border) = goals(r);
-            json!({
-                "model": r.model,
-                "objects": r.objects,
-                "modes": r.modes.iter().map(|(c, t, ms)| json!({
-                    "contrast": mode_name(*c),
-                    "object_pixels": t.object_pixels,
-                    "near_background_share": t.near_background_share(),
-                    "border_pairs": t.border_pairs,
-                    "weak_border_share": t.weak_border_share(),
-                    "resolve_ms": ms,
-                })).collect::<Vec<_>>(),
-                "obb_ms": r.obb_ms,
-                "obb_worst_ratio": r.obb_worst,
-                "obb_worst_object": r.obb_worst_object,
-                "goals": {"near_background": bg, "weak_borders": border, "obb": r.obb_worst <= 1.01},
-            })
-        })
-        .collect();
-    json!({
-        "notes": notes,
-        "near_background_code_values": NEAR_BACKGROUND,
-        "weak_border_code_values": WEAK_BORDER,
-        "models": models,
-    })
+    s += &report::table(&goal_rows(rows))?;
+    Ok(s)
 }
 
 #[cfg(test)]

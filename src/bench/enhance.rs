@@ -5,8 +5,6 @@
 //! reference's, pixel by pixel. GPU times come from interleaved frames, so
 //! every candidate of a scene sees the same load.
 
-use std::path::PathBuf;
-
 use anyhow::{Context, Result};
 use serde::Serialize;
 
@@ -118,9 +116,7 @@ pub fn compare(a: &image::RgbaImage, b: &image::RgbaImage) -> (u8, f64, f64) {
 fn scenes(args: &Args) -> Result<Vec<(Scene, [u32; 2])>> {
     let mut v = vec![(load_scene(None)?, [1024, 768])];
     if !args.builtin_only {
-        let dir = std::env::var_os("PROJTEX_MODELS")
-            .map(PathBuf::from)
-            .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/models"));
+        let dir = super::models_dir();
         let p = dir.join("2CylinderEngine/2CylinderEngine.gltf");
         let s = load_scene(Some(&p)).with_context(|| format!("loading {} (set PROJTEX_MODELS)", p.display()))?;
         v.push((s, [1600, 1200]));

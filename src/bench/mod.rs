@@ -15,6 +15,14 @@ pub mod shading;
 
 use std::path::PathBuf;
 
+/// The shared models folder: `$PROJTEX_MODELS`, else `../shared/models`
+/// beside the source tree.
+pub fn models_dir() -> PathBuf {
+    std::env::var_os("PROJTEX_MODELS")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/models"))
+}
+
 /// The output and device arguments every timed benchmark takes.
 #[derive(clap::Args, Debug, Clone, Default)]
 pub struct Common {

@@ -225,12 +225,6 @@ pub fn models(dir: &Path, notes: &mut Vec<String>) -> Vec<Group> {
     groups
 }
 
-fn default_models_dir() -> PathBuf {
-    std::env::var_os("PROJTEX_MODELS")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/models"))
-}
-
 /// Median wall time of `repeat` runs of `f`, in milliseconds. A run of
 /// over a second is timed once: noise is small against it, and the slow
 /// searches would otherwise dominate the bench's own run time.
@@ -289,7 +283,7 @@ fn measure_group(g: &Group, repeat: u32) -> (Vec<Figures>, f64) {
 }
 
 pub fn run(args: &Args) -> Result<()> {
-    let dir = args.models.clone().unwrap_or_else(default_models_dir);
+    let dir = args.models.clone().unwrap_or_else(super::models_dir);
     let mut notes = Vec::new();
     let mut groups = models(&dir, &mut notes);
     groups.extend(generated(args.shapes));

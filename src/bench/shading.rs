@@ -5,8 +5,6 @@
 //! culling and every object with its own feature set (the paper's worst
 //! case); and the same scene merged into one object as the limit.
 
-use std::path::PathBuf;
-
 use anyhow::{Context, Result};
 use serde::Serialize;
 use serde_json::json;
@@ -99,9 +97,7 @@ fn datasets(args: &Args) -> Result<Vec<Scene>> {
         v.push(generate(name, o, vert, f).map_err(anyhow::Error::msg)?);
     }
     if !args.generated_only {
-        let dir = std::env::var_os("PROJTEX_MODELS")
-            .map(PathBuf::from)
-            .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/models"));
+        let dir = super::models_dir();
         for f in [
             "2CylinderEngine/2CylinderEngine.gltf",
             "OpenMATERIAL_truck/truck_example.gltf",

@@ -75,6 +75,8 @@ pub struct Session {
     /// The style rendered: the original with the job's switches applied.
     style: Style,
     loaded: Vec<ObjectStyle>,
+    /// The background `loaded` was chosen against.
+    loaded_background: [f64; 3],
     per_object: Vec<ObjectStyle>,
     resolved: Resolved,
     slots: TransferSlots,
@@ -160,6 +162,7 @@ impl Session {
             style.look.unsharp.enabled = false;
         }
         let loaded = style.per_object(&scene)?;
+        let loaded_background = style.look.display.background;
         let (resolved, slots) = resolve_with_spares(&style, &scene, &loaded)?;
         let mut selection = SelectionSet::default();
         check_ids(&scene, &job.selection.ids, "--highlight")?;
@@ -182,6 +185,7 @@ impl Session {
             original,
             style,
             per_object: loaded.clone(),
+            loaded_background,
             loaded,
             resolved,
             slots,
@@ -611,7 +615,17 @@ impl Session {
     /// settings changed, an override by index with all of its settings.
     pub fn edited_style(&self) -> Style {
         let mut s = self.original.clone();
-        for (k, (now, was)) in self.per_object.iter().zip(&self.loaded).enumerate() {
+        // Levels that no file sets are chosen against the background, so a
+        // new background gives the saved file other levels than the session
+        // shows; those objects are written as overrides too.
+        let rechosen;
+        let baseline = if s.look.display.background == self.loaded_background {
+            &self.loaded
+        } else {
+            rechosen = s.per_object(&self.scene).unwrap_or_else(|_| self.loaded.clone());
+            &rechosen
+        };
+        for (k, (now, was)) in self.per_object.iter().zip(baseline).enumerate() {
             if now != was {
                 let path = format!("objects[{}]", s.overrides.len());
                 s.overrides.push((Selector::Index(k), now.clone(), path));
