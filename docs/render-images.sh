@@ -28,3 +28,13 @@ done
 for s in select manipulate gradient; do
   $p render --script "docs/scripts/$s.json" --out "docs/interaction/$s.png"
 done
+
+# docs/defaults.md: each shared model with the paper's initial styles and with auto.
+for pair in "assembly:" "engine:$engine" \
+            "truck:$models/OpenMATERIAL_truck/truck_example.gltf" "toycar:$models/ToyCar/ToyCar.gltf" \
+            "hospital:$models/WestRiverSideHospital/electrical.gltf" \
+            "gearbox:$models/GearboxAssy-draco/GearboxAssy.gltf"; do
+  n=${pair%%:*}; f=${pair#*:}
+  $p render $f --width 512 --height 384 --out "docs/defaults/$n-auto.png"
+  $p render $f --width 512 --height 384 --out "docs/defaults/$n-paper.png" --style docs/defaults/paper.json
+done
