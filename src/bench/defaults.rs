@@ -45,8 +45,7 @@ pub struct Args {
     pub device: Option<String>,
 }
 
-/// The models measured, relative to the models folder (the Draco gearbox
-/// is refused by the loader).
+/// The models measured, relative to the models folder.
 pub const MODELS: [&str; 5] = [
     "2CylinderEngine/2CylinderEngine.gltf",
     "OpenMATERIAL_truck/truck_example.gltf",
@@ -255,7 +254,9 @@ pub struct ModeRow {
     pub weak_border_share: f64,
     pub resolve_ms: f64,
     pub obb_ms: Option<f64>,
-    pub obb_worst_ratio: Option<f64>,
+    /// How much larger than the exact box the worst default box is, in %
+    /// (a ratio would print as 1.010 for 1.0099).
+    pub obb_worst_excess_pct: Option<f64>,
 }
 
 /// Whether `auto` meets each goal on a model.
@@ -290,7 +291,7 @@ pub fn flat(rows: &[Row]) -> Vec<ModeRow> {
                 weak_border_share: t.weak_border_share(),
                 resolve_ms: *ms,
                 obb_ms: (k == 0).then_some(r.obb_ms),
-                obb_worst_ratio: (k == 0).then_some(r.obb_worst),
+                obb_worst_excess_pct: (k == 0).then_some(100.0 * (r.obb_worst - 1.0)),
             })
         })
         .collect()

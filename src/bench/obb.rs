@@ -56,13 +56,13 @@ pub const METHODS: [ObbMethod; 6] = [
 /// ms per 100k vertices.
 pub const GOAL: (f64, f64, f64) = (1.02, 1.01, 20.0);
 
-/// The models the bench reads, relative to the models folder. The Draco
-/// model is left out: the loader refuses it.
-const MODELS: [&str; 4] = [
+/// The models the bench reads, relative to the models folder.
+const MODELS: [&str; 5] = [
     "2CylinderEngine/2CylinderEngine.gltf",
     "OpenMATERIAL_truck/truck_example.gltf",
     "ToyCar/ToyCar.gltf",
     "WestRiverSideHospital/electrical.gltf",
+    "GearboxAssy-draco/GearboxAssy.gltf",
 ];
 
 /// One object to box.

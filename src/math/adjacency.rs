@@ -17,11 +17,11 @@
 
 use std::collections::hash_map::Entry;
 use std::collections::HashMap;
-use std::hash::{BuildHasherDefault, Hasher};
 
 use glam::DVec3;
 
 use super::bounds::Aabb;
+use super::fast_hash::Fast;
 
 /// One point where part `a` meets part `b`: a sample of `a`'s surface, the
 /// nearest sample of `b`'s, and the area the sample of `a` stands for.
@@ -145,36 +145,6 @@ pub fn contacts(aabbs: &[Aabb], triangles: impl Fn(usize) -> Triangles, reach: R
     }
     out
 }
-
-/// A multiply-rotate hash for voxel keys: the maps only look keys up, so
-/// their order never shows, and the default hasher would cost more than
-/// the search itself.
-#[derive(Default)]
-struct FastHasher(u64);
-
-impl Hasher for FastHasher {
-    fn finish(&self) -> u64 {
-        self.0
-    }
-
-    fn write(&mut self, bytes: &[u8]) {
-        for chunk in bytes.chunks(8) {
-            let mut word = [0u8; 8];
-            word[..chunk.len()].copy_from_slice(chunk);
-            self.write_u64(u64::from_le_bytes(word));
-        }
-    }
-
-    fn write_u64(&mut self, x: u64) {
-        self.0 = (self.0.rotate_left(5) ^ x).wrapping_mul(0x517C_C1B7_2722_0A95);
-    }
-
-    fn write_i64(&mut self, x: i64) {
-        self.write_u64(x as u64);
-    }
-}
-
-type Fast = BuildHasherDefault<FastHasher>;
 
 /// Pairs of boxes that overlap once grown by `r`, each once (i < j), in
 /// order: sweep and prune along x.

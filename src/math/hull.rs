@@ -9,10 +9,10 @@
 //! it.
 
 use std::collections::HashSet;
-use std::hash::{BuildHasherDefault, Hasher};
 
 use glam::{DVec2, DVec3};
 
+use super::fast_hash::Fast;
 use super::quickhull::Quickhull;
 
 /// Distances below this fraction of the point set's diagonal count as zero.
@@ -98,8 +98,7 @@ impl Hull {
 /// repeat a position for every normal it has (three times at a box corner),
 /// and every repeat would otherwise travel through the conflict lists.
 pub fn distinct_finite(points: &[DVec3]) -> Vec<DVec3> {
-    let mut seen: HashSet<[u64; 3], BuildHasherDefault<BitsHasher>> =
-        HashSet::with_capacity_and_hasher(points.len(), Default::default());
+    let mut seen: HashSet<[u64; 3], Fast> = HashSet::with_capacity_and_hasher(points.len(), Default::default());
     points
         .iter()
         .copied()
@@ -107,30 +106,6 @@ pub fn distinct_finite(points: &[DVec3]) -> Vec<DVec3> {
         .map(|p| p + DVec3::ZERO)
         .filter(|p| p.is_finite() && seen.insert(p.to_array().map(f64::to_bits)))
         .collect()
-}
-
-/// A multiply-rotate hash for bit patterns. The set only tests membership,
-/// so its order never shows; the default hasher would cost more than the
-/// hull itself, and crafted collisions could only slow it down.
-#[derive(Default)]
-struct BitsHasher(u64);
-
-impl Hasher for BitsHasher {
-    fn finish(&self) -> u64 {
-        self.0
-    }
-
-    fn write(&mut self, bytes: &[u8]) {
-        for chunk in bytes.chunks(8) {
-            let mut word = [0u8; 8];
-            word[..chunk.len()].copy_from_slice(chunk);
-            self.write_u64(u64::from_le_bytes(word));
-        }
-    }
-
-    fn write_u64(&mut self, x: u64) {
-        self.0 = (self.0.rotate_left(5) ^ x).wrapping_mul(0x517C_C1B7_2722_0A95);
-    }
 }
 
 fn build(pts: &[DVec3]) -> Hull {

@@ -7,6 +7,7 @@
 pub mod adjacency;
 pub mod bounds;
 pub mod eigen;
+pub mod fast_hash;
 pub mod frames;
 pub mod gradient;
 pub mod hull;
