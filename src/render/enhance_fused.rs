@@ -27,7 +27,7 @@ use crate::look::{EdgeSettings, UnsharpSettings};
 use crate::shaders;
 
 use super::enhance_pass::DepthFrame;
-use super::gpu_types::{BlurPush, DisplayPush, FusedPush, FUSED_MAX_RADIUS};
+use super::gpu_types::{BlurPush, DisplayPush, EnhanceParams, FusedPush, FUSED_MAX_RADIUS};
 use super::settings::Tile;
 use super::targets::GBufferTargets;
 
@@ -217,15 +217,7 @@ impl FusedParts {
         let (e, u) = (&self.settings.edges, &self.settings.unsharp);
         FusedPush {
             display,
-            normal_threshold: e.normal_threshold as f32,
-            depth_threshold: e.depth_threshold as f32,
-            strength: e.strength as f32,
-            lambda: u.lambda as f32,
-            w_scale: depth.w_scale,
-            w_bias: depth.w_bias,
-            far: depth.far,
-            inv_scale: depth.inv_scale,
-            id_edges: e.object_id as u32,
+            params: EnhanceParams::new(e, u.lambda as f32, depth),
             sigma: u.sigma as f32,
             radius: blur_radius(u.sigma),
         }

@@ -16,7 +16,8 @@ use crate::gpu::{Device, GpuError, Image, ImageDesc};
 use crate::look::{EdgeSettings, UnsharpSettings};
 use crate::shaders;
 
-use super::gpu_types::{BlurPush, EnhancePush};
+pub use super::gpu_types::DepthFrame;
+use super::gpu_types::{BlurPush, EnhanceParams, EnhancePush};
 use super::targets::GBufferTargets;
 
 const C: vk::ShaderStageFlags = vk::ShaderStageFlags::COMPUTE;
@@ -24,17 +25,6 @@ const SAMPLED: vk::DescriptorType = vk::DescriptorType::SAMPLED_IMAGE;
 const STORAGE: vk::DescriptorType = vk::DescriptorType::STORAGE_IMAGE;
 const DEPTH_READ: vk::ImageLayout = vk::ImageLayout::DEPTH_STENCIL_READ_ONLY_OPTIMAL;
 const COLOR_READ: vk::ImageLayout = vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL;
-
-/// Depth in the view and scene terms the shaders need.
-#[derive(Clone, Copy, Debug)]
-pub struct DepthFrame {
-    /// 1 / distance = depth · w_scale + w_bias (see shaders/depth.glsl).
-    pub w_scale: f32,
-    pub w_bias: f32,
-    /// Distance at which background pixels are placed for the blur.
-    pub far: f32,
-    pub inv_scale: f32,
-}
 
 struct Blur {
     from_depth: Pipeline,
@@ -170,15 +160,7 @@ impl EnhancePass {
         }
         let push = EnhancePush {
             size: [extent[0] as i32, extent[1] as i32],
-            normal_threshold: self.edges.normal_threshold as f32,
-            depth_threshold: self.edges.depth_threshold as f32,
-            strength: self.edges.strength as f32,
-            lambda: self.lambda,
-            w_scale: depth.w_scale,
-            w_bias: depth.w_bias,
-            far: depth.far,
-            inv_scale: depth.inv_scale,
-            id_edges: self.edges.object_id as u32,
+            params: EnhanceParams::new(&self.edges, self.lambda, depth),
         };
         timer.dispatch(ctx.cmd, "combine", || {
             if let Some(b) = &self.blur {
@@ -295,6 +277,19 @@ impl Blur {
                     [gx, gy, 1],
                 )
             });
+        }
+    }
+}
+
+impl EnhanceParams {
+    pub fn new(edges: &EdgeSettings, lambda: f32, depth: DepthFrame) -> Self {
+        Self {
+            normal_threshold: edges.normal_threshold as f32,
+            depth_threshold: edges.depth_threshold as f32,
+            strength: edges.strength as f32,
+            lambda,
+            depth,
+            id_edges: edges.object_id as u32,
         }
     }
 }

@@ -88,20 +88,38 @@ pub struct BlurPush {
     pub inv_scale: f32,
 }
 
+/// Depth in the view and scene terms the shaders need: a member of the
+/// enhancement's push blocks.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct DepthFrame {
+    /// 1 / distance = depth · w_scale + w_bias (see shaders/depth.glsl).
+    pub w_scale: f32,
+    pub w_bias: f32,
+    /// Distance at which background pixels are placed for the blur.
+    pub far: f32,
+    pub inv_scale: f32,
+}
+
+/// The edge test's and the unsharp mask's settings, as both forms of the
+/// enhancement (`EnhancePush`, `FusedPush`) declare them in this order.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct EnhanceParams {
+    pub normal_threshold: f32,
+    pub depth_threshold: f32,
+    pub strength: f32,
+    pub lambda: f32,
+    pub depth: DepthFrame,
+    pub id_edges: u32,
+}
+
 /// `EnhancePush` in shaders/enhance.comp (std430).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct EnhancePush {
     pub size: [i32; 2],
-    pub normal_threshold: f32,
-    pub depth_threshold: f32,
-    pub strength: f32,
-    pub lambda: f32,
-    pub w_scale: f32,
-    pub w_bias: f32,
-    pub far: f32,
-    pub inv_scale: f32,
-    pub id_edges: u32,
+    pub params: EnhanceParams,
 }
 
 /// `EvalPush` in shaders/omega_eval.comp (std430).
@@ -134,15 +152,7 @@ pub struct DisplayPush {
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct FusedPush {
     pub display: DisplayPush,
-    pub normal_threshold: f32,
-    pub depth_threshold: f32,
-    pub strength: f32,
-    pub lambda: f32,
-    pub w_scale: f32,
-    pub w_bias: f32,
-    pub far: f32,
-    pub inv_scale: f32,
-    pub id_edges: u32,
+    pub params: EnhanceParams,
     pub sigma: f32,
     /// ceil(3σ), at most [`FUSED_MAX_RADIUS`].
     pub radius: i32,
@@ -175,6 +185,7 @@ const _: () = {
     assert!(offset_of!(DisplayPush, selection_words) == 44);
     assert!(size_of::<FusedPush>() == 92);
     assert!(size_of::<FusedPush>() <= MAX_PUSH_CONSTANT_BYTES);
-    assert!(offset_of!(FusedPush, normal_threshold) == 48);
+    assert!(offset_of!(FusedPush, params) == 48);
+    assert!(size_of::<EnhanceParams>() == 36);
     assert!(offset_of!(FusedPush, radius) == 88);
 };
