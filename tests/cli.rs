@@ -217,7 +217,7 @@ fn bench_obb_reports_json_and_fails_clearly_when_empty() {
         }
     }
     assert_eq!(v["goal"]["method"], "search");
-    assert_eq!(v["notes"].as_array().unwrap().len(), 4, "one note per missing model");
+    assert_eq!(v["notes"].as_array().unwrap().len(), 5, "one note per missing model");
     std::fs::remove_dir_all(&d).ok();
 }
 
@@ -234,6 +234,32 @@ fn overhead_report_redraws_from_a_saved_csv() {
     assert!(svg.starts_with("<svg") && svg.contains("ns per object"), "{svg}");
     std::fs::write(d.join("bad.csv"), "width,height\n1,2\n").unwrap();
     let o = projtex(&d, &["bench", "overhead", "--from-csv", "bad.csv"]);
+    assert_clean_failure(&o, &["bad.csv", "line 2"]);
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn enhance_report_redraws_from_a_saved_csv() {
+    let d = temp_dir("enhance-from-csv");
+    let saved = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/enhance.csv");
+    let o = projtex(
+        &d,
+        &[
+            "bench",
+            "enhance",
+            "--from-csv",
+            saved.to_str().unwrap(),
+            "--plot",
+            "e.svg",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(table.contains("the run saved in") && table.contains("runs"), "{table}");
+    let svg = std::fs::read_to_string(d.join("e.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.contains("2CylinderEngine"), "{svg}");
+    std::fs::write(d.join("bad.csv"), "scene,width\nx,1\n").unwrap();
+    let o = projtex(&d, &["bench", "enhance", "--from-csv", "bad.csv"]);
     assert_clean_failure(&o, &["bad.csv", "line 2"]);
     std::fs::remove_dir_all(&d).ok();
 }

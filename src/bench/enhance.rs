@@ -5,9 +5,12 @@
 //! reference's, pixel by pixel. GPU times come from interleaved frames, so
 //! every candidate of a scene sees the same load.
 
-use anyhow::{Context, Result};
-use serde::Serialize;
+use std::path::PathBuf;
 
+use anyhow::{Context, Result};
+use serde::{Deserialize, Serialize};
+
+use super::chart::{self, Chart, Scale, Series};
 use super::measure::{interleaved, Subject};
 use super::report;
 use crate::app::load_scene;
@@ -34,6 +37,12 @@ pub struct Args {
     /// Turn unsharp masking off in every candidate and the reference.
     #[arg(long)]
     pub no_unsharp: bool,
+    /// Also draw error against time as SVG, one panel per scene.
+    #[arg(long, value_name = "FILE.svg", value_parser = chart::svg_path)]
+    pub plot: Option<PathBuf>,
+    /// Print (and plot) the rows of a CSV this bench wrote, without measuring.
+    #[arg(long, value_name = "FILE")]
+    pub from_csv: Option<PathBuf>,
 }
 
 /// One way of computing the enhancement.
@@ -67,12 +76,12 @@ pub const CANDIDATES: &[Candidate] = &[
     },
 ];
 
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Row {
     pub scene: String,
     pub width: u32,
     pub height: u32,
-    pub candidate: &'static str,
+    pub candidate: String,
     /// Largest channel difference from the reference, in 1/255.
     #[serde(rename = "max_error_255")]
     pub max_error: u8,
@@ -89,7 +98,9 @@ pub struct Row {
     pub after_gbuffer_ms: f64,
     #[serde(rename = "frame_gpu_ms")]
     pub frame_ms: f64,
-    /// `after_gbuffer_ms / gbuffer_ms`, the measure.
+    /// `after_gbuffer_ms / gbuffer_ms`, the goal's measure (recomputed
+    /// for a CSV written before it was a column).
+    #[serde(default)]
     pub after_over_gbuffer: f64,
 }
 
@@ -125,6 +136,13 @@ fn scenes(args: &Args) -> Result<Vec<(Scene, [u32; 2])>> {
 }
 
 pub fn run(args: &Args) -> Result<()> {
+    if let Some(path) = &args.from_csv {
+        let mut rows: Vec<Row> = report::read_csv(path)?;
+        for r in &mut rows {
+            r.after_over_gbuffer = r.after_gbuffer_ms / r.gbuffer_ms;
+        }
+        return report(args, &rows, &format!("the run saved in {}", path.display()));
+    }
     let instance = Instance::new(false)?;
     let device = Device::new(instance, args.common.device.as_deref())?;
     let device_name = format!("{} ({})", device.name, device.driver);
@@ -169,7 +187,7 @@ pub fn run(args: &Args) -> Result<()> {
                 scene: scene.name.clone(),
                 width: extent[0],
                 height: extent[1],
-                candidate: c.name,
+                candidate: c.name.into(),
                 max_error,
                 over_one,
                 differ,
@@ -205,5 +223,48 @@ fn report(args: &Args, rows: &[Row], device: &str) -> Result<()> {
     if let Some(path) = &args.common.csv {
         report::write_csv(path, rows)?;
     }
+    if let Some(path) = &args.plot {
+        chart::save_svg(path, &plots(rows), 2, (800, 560))?;
+    }
     Ok(())
+}
+
+/// Per scene: the share of pixels that differ from the reference (log;
+/// the reference itself sits at the floor) against GPU time after the
+/// G-buffer, with 0.5 × the G-buffer (the goal on the engine) dashed.
+fn plots(rows: &[Row]) -> Vec<Chart> {
+    const FLOOR: f64 = 1e-7;
+    let mut scenes: Vec<(&str, u32, u32)> = rows.iter().map(|r| (r.scene.as_str(), r.width, r.height)).collect();
+    scenes.dedup();
+    scenes
+        .into_iter()
+        .map(|(scene, w, h)| {
+            let mine: Vec<&Row> = rows
+                .iter()
+                .filter(|r| (r.scene.as_str(), r.width, r.height) == (scene, w, h))
+                .collect();
+            let mut c = Chart::new(
+                format!("{scene}, {w}x{h}"),
+                "GPU ms after the G-buffer (enhancement + display)",
+                "share of pixels differing from the reference",
+            );
+            c.y_scale = Scale::Log10;
+            c.series.push(
+                Series::scatter(
+                    "candidates",
+                    mine.iter().map(|r| (r.after_gbuffer_ms, r.differ.max(FLOOR))).collect(),
+                )
+                .with_labels(mine.iter().map(|r| r.candidate.clone()).collect()),
+            );
+            if let Some(reference) = mine.first() {
+                let x = 0.5 * reference.gbuffer_ms;
+                c.series.push(
+                    Series::line("0.5 x the reference's G-buffer", vec![(x, FLOOR), (x, 1.0)])
+                        .with_color(1)
+                        .dashed(),
+                );
+            }
+            c
+        })
+        .collect()
 }

@@ -9,6 +9,7 @@ use std::io::Write as _;
 use std::path::Path;
 
 use anyhow::{Context, Result};
+use serde::de::DeserializeOwned;
 use serde::Serialize;
 use serde_json::Value;
 
@@ -24,6 +25,20 @@ pub fn print_json<T: Serialize>(report: &T) -> Result<()> {
 pub fn write_csv<T: Serialize>(path: &Path, rows: &[T]) -> Result<()> {
     let bytes = csv_bytes(rows).with_context(|| format!("writing {} as CSV", path.display()))?;
     crate::output::write_atomic(path, &bytes).with_context(|| format!("writing {}", path.display()))
+}
+
+/// Reads rows that [`write_csv`] wrote: an error names the file and the
+/// line; a file without rows is an error too.
+pub fn read_csv<T: DeserializeOwned>(path: &Path) -> Result<Vec<T>> {
+    let mut reader = csv::Reader::from_path(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let mut rows = Vec::new();
+    for (k, line) in reader.deserialize::<T>().enumerate() {
+        rows.push(line.with_context(|| format!("{}: line {}", path.display(), k + 2))?);
+    }
+    if rows.is_empty() {
+        anyhow::bail!("{}: no rows", path.display());
+    }
+    Ok(rows)
 }
 
 fn csv_bytes<T: Serialize>(rows: &[T]) -> Result<Vec<u8>> {

@@ -85,32 +85,29 @@ struct SavedLine {
 
 /// The rows of a run saved with `--csv`; errors name the file and the line.
 pub(super) fn read_csv(path: &Path) -> Result<Vec<Row>> {
-    let mut reader = csv::Reader::from_path(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let mut rows = Vec::new();
-    for (k, line) in reader.deserialize::<SavedLine>().enumerate() {
-        let at = || format!("{}: line {}", path.display(), k + 2);
-        let l = line.with_context(at)?;
-        let strategy =
-            Strategy::from_name(&l.strategy).with_context(|| format!("{}: unknown strategy {:?}", at(), l.strategy))?;
-        rows.push(Row {
-            extent: [l.width, l.height],
-            objects: l.objects,
-            triangles: l.triangles,
-            config: Config {
-                strategy,
-                floor: l.floor,
-            },
-            frames: l.frames,
-            record_ms: l.record_ms,
-            submit_ms: l.submit_wait_ms,
-            gpu_ms: l.gpu_ms,
-            frame_ms: l.frame_ms,
-        });
-    }
-    if rows.is_empty() {
-        anyhow::bail!("{}: no rows", path.display());
-    }
-    Ok(rows)
+    let lines: Vec<SavedLine> = report::read_csv(path)?;
+    lines
+        .into_iter()
+        .enumerate()
+        .map(|(k, l)| {
+            let strategy = Strategy::from_name(&l.strategy)
+                .with_context(|| format!("{}: line {}: unknown strategy {:?}", path.display(), k + 2, l.strategy))?;
+            Ok(Row {
+                extent: [l.width, l.height],
+                objects: l.objects,
+                triangles: l.triangles,
+                config: Config {
+                    strategy,
+                    floor: l.floor,
+                },
+                frames: l.frames,
+                record_ms: l.record_ms,
+                submit_ms: l.submit_wait_ms,
+                gpu_ms: l.gpu_ms,
+                frame_ms: l.frame_ms,
+            })
+        })
+        .collect()
 }
 
 /// What `--json` prints.
