@@ -61,6 +61,24 @@ layout(set = 0, binding = 1) uniform texture2DArray transfer_texture;
 layout(set = 0, binding = 2) uniform sampler transfer_sampler;
 #endif
 
+#ifdef TEXTURE
+// Projected 2D textures (src/render/image_array.rs): one layer per distinct
+// image, and per object id its record; id 0 and objects without a texture
+// have amount 0.
+layout(set = 0, binding = 5) uniform texture2DArray image_texture;
+layout(set = 0, binding = 6) uniform sampler image_sampler;
+struct TextureRecord {
+    vec2 repeat_uv;  // repeats of the image along p and along t
+    float amount;    // the style's "mix"
+    uint layer;
+    vec2 rotation;   // (cos, sin): t = 0.5 + cos (t_M - 0.5) + sin (r_M - 0.5)
+    vec2 unused;
+};
+layout(set = 0, binding = 7, std430) readonly buffer TextureRecords {
+    TextureRecord texture_records[];
+};
+#endif
+
 #ifdef ANALYTIC_CURVE
 // Control points of every analytically evaluated curve: (x, y, tangent,
 // 1 = linear segment to the next point). An anonymous block, so that
@@ -113,6 +131,20 @@ const uint TRANSFER_GRAY = 2u;
 const uint TRANSFER_ANALYTIC = 3u;
 // The layer holds the final intensity, levels(ω(γ(p))), baked.
 const uint BAKED_OMEGA = 4u;
+// γ(p) = p; the layer (RGBA) is a colour ramp over levels(ω(p)).
+const uint TRANSFER_RAMP = 5u;
+// The RGBA layer holds ramp(levels(ω(p))) whole.
+const uint BAKED_RAMP = 6u;
+
+#ifdef TRANSFER
+// Texel k of a layer holds the value at k / (n - 1): address texel centres
+// so that both ends are hit exactly. Every layer is as wide as the array.
+vec4 transfer_texel(float x, uint layer) {
+    float n = float(textureSize(sampler2DArray(transfer_texture, transfer_sampler), 0).x);
+    float u = (clamp(x, 0.0, 1.0) * (n - 1.0) + 0.5) / n;
+    return texture(sampler2DArray(transfer_texture, transfer_sampler), vec3(u, 0.5, float(layer)));
+}
+#endif
 
 // Gooch et al. 1998 with a neutral gray object colour: cool blue to warm
 // yellow.
@@ -123,6 +155,21 @@ void main() {
 #ifdef INDIRECT
     ObjectScalars obj = ObjectScalars(v_object_f.x, v_object_f.y, v_object_f.z, v_object_f.w, v_object_levels.x,
         v_object_levels.y, v_object_u.x, v_object_u.y, v_object_u.z, v_object_u.w, v_object_curve.x, v_object_curve.y);
+#endif
+#ifdef TEXTURE
+    // Explicit gradients, from the interpolated coordinate alone: lavapipe
+    // runs the helper lanes of a 2×2 quad with their buffer loads masked
+    // off (reading 0), so derivatives of anything loaded per lane would pick
+    // the coarsest mip along every triangle edge.
+    TextureRecord tr = texture_records[min(obj.id, uint(texture_records.length()) - 1u)];
+    vec3 dx = dFdx(v_coord);
+    vec3 dy = dFdy(v_coord);
+    vec2 rot = tr.rotation;
+    float t_tex = 0.5 + rot.x * (v_coord.y - 0.5) + rot.y * (v_coord.z - 0.5);
+    vec2 grad_x = vec2(dx.x, rot.x * dx.y + rot.y * dx.z) * tr.repeat_uv;
+    vec2 grad_y = vec2(dy.x, rot.x * dy.y + rot.y * dy.z) * tr.repeat_uv;
+    vec4 texel = textureGrad(sampler2DArray(image_texture, image_sampler),
+        vec3(v_coord.x * tr.repeat_uv.x, t_tex * tr.repeat_uv.y, float(tr.layer)), grad_x, grad_y);
 #endif
 #if defined(NORMALS) || defined(PACKED_NORMALS) || defined(LIGHTING)
     // Technical models come with inconsistent winding: orient the normal
@@ -154,12 +201,7 @@ void main() {
     }
 #ifdef TRANSFER
     else if (mode == TRANSFER_TEXTURE || mode == BAKED_OMEGA) {
-        // Texel k holds the value at k / (n - 1): address texel centres so
-        // that both ends are hit exactly. Every layer is as wide as the
-        // array.
-        float n = float(textureSize(sampler2DArray(transfer_texture, transfer_sampler), 0).x);
-        float u = (clamp(p, 0.0, 1.0) * (n - 1.0) + 0.5) / n;
-        i = texture(sampler2DArray(transfer_texture, transfer_sampler), vec3(u, 0.5, float(obj.layer))).r;
+        i = transfer_texel(p, obj.layer).r;
     }
 #endif
 #ifdef ANALYTIC_CURVE
@@ -168,7 +210,7 @@ void main() {
     }
 #endif
     float intensity;
-    if (mode == BAKED_OMEGA) {
+    if (mode == BAKED_OMEGA || mode == BAKED_RAMP) {
         intensity = i;
     } else {
         float w;
@@ -183,13 +225,33 @@ void main() {
 #endif
         intensity = mix(obj.level_lo, obj.level_hi, w);
     }
+#ifdef COLOR
+    // A colour ramp replaces Gooch's fixed cool-to-warm ramp.
+#ifdef GOOCH
+    vec3 rgb = mix(GOOCH_COOL, GOOCH_WARM, intensity);
+#else
+    vec3 rgb = vec3(intensity);
+#endif
+#ifdef TRANSFER
+    if (mode == TRANSFER_RAMP) {
+        rgb = transfer_texel(intensity, obj.layer).rgb;
+    } else if (mode == BAKED_RAMP) {
+        rgb = transfer_texel(p, obj.layer).rgb;
+    }
+#endif
+#endif
+#ifdef TEXTURE
+    // The projected texture multiplies the shaded value by
+    // mix(1, texel, mix): mix = 0 leaves it, mix = 1 multiplies fully.
+#ifdef COLOR
+    rgb *= mix(vec3(1.0), texel.rgb, tr.amount);
+#else
+    intensity *= mix(1.0, texel.r, tr.amount);
+#endif
+#endif
 #ifndef PACKED_INTENSITY
 #ifdef COLOR
-#ifdef GOOCH
-    out_intensity = vec4(mix(GOOCH_COOL, GOOCH_WARM, intensity), 1.0);
-#else
-    out_intensity = vec4(vec3(intensity), 1.0);
-#endif
+    out_intensity = vec4(rgb, 1.0);
 #else
     out_intensity = intensity;
 #endif

@@ -5,11 +5,13 @@
 //! the renderer reads only these.
 
 use std::ops::RangeInclusive;
+use std::sync::Arc;
 
 use glam::DVec3;
 
 use crate::math::gradient::{Formula, GradientParams};
 use crate::math::projector::Projector;
+use crate::projected_texture::{ObjectTexture, ProjectedTexture};
 use crate::shading::ShadingModel;
 use crate::transfer::{TransferFn, DEFAULT_TEXELS};
 
@@ -42,6 +44,9 @@ pub struct ObjectStyle {
     /// Hidden objects are not drawn (to look inside an assembly).
     pub visible: Option<bool>,
     pub shading: Option<ShadingModel>,
+    /// A projected 2D texture; `Some(None)` removes one set below. Shared,
+    /// so that a patch stays small.
+    pub texture: Option<Option<Arc<ProjectedTexture>>>,
 }
 
 impl ObjectStyle {
@@ -50,7 +55,7 @@ impl ObjectStyle {
         macro_rules! take {
             ($($f:ident),*) => { $( if o.$f.is_some() { self.$f = o.$f.clone(); } )* };
         }
-        take!(q, f, p, levels, formula, transfer, direction, symmetric, scale, anchor, visible, shading);
+        take!(q, f, p, levels, formula, transfer, direction, symmetric, scale, anchor, visible, shading, texture);
     }
 }
 
@@ -65,6 +70,7 @@ pub struct FeatureSet {
     pub transfer: usize,
     pub visible: bool,
     pub shading: ShadingModel,
+    pub texture: Option<ObjectTexture>,
 }
 
 impl FeatureSet {
@@ -79,6 +85,16 @@ impl FeatureSet {
         let i = transfers[self.transfer].eval(p);
         let w = crate::math::gradient::omega_f64(i, &self.gradient);
         self.levels[0] + (self.levels[1] - self.levels[0]) * w
+    }
+
+    /// The f64 reference colour (sRGB-encoded) at projected coordinate
+    /// `p`: the colour ramp of the intensity, or the intensity as gray.
+    pub fn color_of_coordinate(&self, transfers: &[TransferFn], p: f64) -> [f64; 3] {
+        let i = self.intensity_of_coordinate(transfers, p);
+        match transfers[self.transfer].ramp() {
+            Some(r) => r.eval(i),
+            None => [i; 3],
+        }
     }
 }
 

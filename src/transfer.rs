@@ -7,6 +7,8 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
+use crate::color_ramp::ColorRamp;
+
 /// Texels per layer unless the style says otherwise (the paper's figure).
 pub const DEFAULT_TEXELS: u32 = 128;
 
@@ -41,19 +43,30 @@ pub enum TransferFn {
     /// A 1D image: the average of each column's luminance, left to right.
     /// The samples are shared by every object (and edit) that uses them.
     Image { path: PathBuf, samples: Arc<[f64]> },
+    /// A colour ramp: γ(p) = p, and the ramp maps levels(ω(p)) to a colour
+    /// (src/color_ramp.rs); baked into an RGBA layer.
+    Colors(ColorRamp),
 }
 
 impl TransferFn {
     /// Whether this function needs a layer of the texture array.
     pub fn needs_texture(&self) -> bool {
-        matches!(self, Self::Curve { .. } | Self::Image { .. })
+        matches!(self, Self::Curve { .. } | Self::Image { .. } | Self::Colors(_))
+    }
+
+    /// The colour ramp, where this function is one.
+    pub fn ramp(&self) -> Option<&ColorRamp> {
+        match self {
+            Self::Colors(r) => Some(r),
+            _ => None,
+        }
     }
 
     /// The f64 reference γ(x); x is clamped to [0, 1].
     pub fn eval(&self, x: f64) -> f64 {
         let x = if x.is_nan() { 0.0 } else { x.clamp(0.0, 1.0) };
         match self {
-            Self::None => x,
+            Self::None | Self::Colors(_) => x,
             Self::Gray(g) => *g,
             Self::Curve { points, interpolation } => eval_curve(points, *interpolation, x),
             Self::Image { samples, .. } => eval_samples(samples, x),
@@ -66,6 +79,15 @@ impl TransferFn {
     pub fn bake(&self, n: u32) -> Vec<f32> {
         let n = n.max(2);
         (0..n).map(|k| self.eval(k as f64 / (n - 1) as f64) as f32).collect()
+    }
+
+    /// The layer of an RGBA transfer array: a ramp's colours, or γ as gray
+    /// (r = g = b, a = 1), at the same texel centres as [`Self::bake`].
+    pub fn bake_rgba(&self, n: u32) -> Vec<f32> {
+        match self {
+            Self::Colors(r) => r.bake_rgba(n),
+            _ => gray_to_rgba(&self.bake(n)),
+        }
     }
 
     /// Loads a 1D transfer image (any width, any height; rows are averaged).
@@ -128,6 +150,11 @@ impl TransferFn {
             other => other.clone(),
         }
     }
+}
+
+/// Gray texels as RGBA ones.
+pub fn gray_to_rgba(gray: &[f32]) -> Vec<f32> {
+    gray.iter().flat_map(|&v| [v, v, v, 1.0]).collect()
 }
 
 /// Validates curve control points: at least two, x strictly increasing in

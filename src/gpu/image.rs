@@ -28,6 +28,8 @@ pub struct ImageDesc {
     pub samples: vk::SampleCountFlags,
     /// View the image as a 2D array (also with one layer).
     pub array_view: bool,
+    /// Mip levels, all in the view (1 for every render target).
+    pub mip_levels: u32,
 }
 
 impl ImageDesc {
@@ -39,6 +41,7 @@ impl ImageDesc {
             usage,
             samples: vk::SampleCountFlags::TYPE_1,
             array_view: false,
+            mip_levels: 1,
         }
     }
 
@@ -82,7 +85,7 @@ impl ImageDesc {
     pub fn subresource_range(&self) -> vk::ImageSubresourceRange {
         vk::ImageSubresourceRange::default()
             .aspect_mask(self.aspect())
-            .level_count(1)
+            .level_count(self.mip_levels)
             .layer_count(self.layers)
     }
 }
@@ -111,7 +114,7 @@ impl Image {
                 height: desc.extent[1],
                 depth: 1,
             })
-            .mip_levels(1)
+            .mip_levels(desc.mip_levels)
             .array_layers(desc.layers)
             .samples(desc.samples)
             .tiling(vk::ImageTiling::OPTIMAL)

@@ -282,6 +282,7 @@ mod tests {
             transfer: t,
             visible: true,
             shading: Default::default(),
+            texture: None,
         };
         let r = Resolved {
             features: vec![f(2), f(0), f(2)],

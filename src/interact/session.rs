@@ -627,8 +627,13 @@ impl Session {
         // Transfer images are read relative to the style, inside its folder.
         let dir = path.parent().unwrap_or(Path::new(""));
         let patches = std::iter::once(&mut style.defaults).chain(style.overrides.iter_mut().map(|o| &mut o.1));
-        for t in patches.filter_map(|p| p.transfer.as_mut()) {
-            *t = t.relative_to(dir);
+        for p in patches {
+            if let Some(t) = p.transfer.as_mut() {
+                *t = t.relative_to(dir);
+            }
+            if let Some(Some(t)) = p.texture.as_mut() {
+                *t = Arc::new(t.relative_to(dir));
+            }
         }
         let text = style.to_json_text();
         crate::output::write_atomic(path, text.as_bytes()).with_context(|| format!("cannot write {}", path.display()))

@@ -18,6 +18,7 @@ use crate::shading::ShadingModel;
 
 use super::geometry::Geometry;
 use super::gpu_types::ObjectPush;
+use super::image_array::ImageArray;
 use super::object_feed::ObjectFeedBuffers;
 use super::targets::{GBufferTargets, ID_FORMAT, PACKED_NORMAL_FORMAT};
 use super::transfer_array::TransferArray;
@@ -52,6 +53,8 @@ pub struct GBufferFeatures<'a> {
     /// The object records' storage buffer, where objects are fed
     /// indirectly; push constants otherwise.
     pub records: Option<&'a Buffer>,
+    /// Projected textures, where some object has one.
+    pub images: Option<&'a ImageArray>,
 }
 
 /// The objects of a frame in drawing order: grouped by shading model, so
@@ -119,6 +122,23 @@ impl GBufferPass {
                 vk::ShaderStageFlags::VERTEX,
             ));
         }
+        if features.images.is_some() {
+            bindings.push(Binding::new(
+                5,
+                vk::DescriptorType::SAMPLED_IMAGE,
+                vk::ShaderStageFlags::FRAGMENT,
+            ));
+            bindings.push(Binding::new(
+                6,
+                vk::DescriptorType::SAMPLER,
+                vk::ShaderStageFlags::FRAGMENT,
+            ));
+            bindings.push(Binding::new(
+                7,
+                vk::DescriptorType::STORAGE_BUFFER,
+                vk::ShaderStageFlags::FRAGMENT,
+            ));
+        }
         let set_layout = pipeline::set_layout(device, &bindings, "gbuffer set layout")?;
         let push_bytes = if indirect {
             0
@@ -152,8 +172,22 @@ impl GBufferPass {
         if let Some(r) = features.records {
             writes = writes.buffer(set, 4, vk::DescriptorType::STORAGE_BUFFER, r.raw);
         }
+        if let Some(i) = features.images {
+            writes = writes
+                .image(
+                    set,
+                    5,
+                    vk::DescriptorType::SAMPLED_IMAGE,
+                    i.image.view,
+                    vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+                )
+                .sampler(set, 6, i.sampler.raw)
+                .buffer(set, 7, vk::DescriptorType::STORAGE_BUFFER, i.records.raw);
+        }
         writes.submit(device);
-        let color = features.models.contains(&ShadingModel::Gooch);
+        // Gooch shading or a colour ramp (src/render/renderer.rs chose the
+        // target's format).
+        let color = targets.color();
         let mut pipelines = Vec::new();
         for &model in &features.models {
             let mut defines = shaders::features(&[
@@ -168,6 +202,7 @@ impl GBufferPass {
                 ("ANALYTIC_CURVE", curves.is_some()),
                 ("COLOR", color),
                 ("INDIRECT", indirect),
+                ("TEXTURE", features.images.is_some()),
             ]);
             defines.extend(model.define());
             let frag = shaders::variant("gbuffer_frag", &defines);

@@ -61,6 +61,10 @@ pub const TRANSFER_GRAY: u32 = 2;
 pub const TRANSFER_ANALYTIC: u32 = 3;
 /// The layer holds the whole intensity, levels(ω(γ(p))).
 pub const BAKED_OMEGA: u32 = 4;
+/// γ(p) = p; the RGBA layer is a colour ramp applied to levels(ω(p)).
+pub const TRANSFER_RAMP: u32 = 5;
+/// The RGBA layer holds ramp(levels(ω(p))) whole.
+pub const BAKED_RAMP: u32 = 6;
 
 /// `formula` of [`ObjectPush`] and [`EvalPush`] (shaders/gradient.glsl).
 pub const OMEGA_CANONICAL: u32 = 0;
@@ -72,6 +76,22 @@ pub fn omega_formula(formula: Formula) -> u32 {
         Formula::Canonical => OMEGA_CANONICAL,
         Formula::PaperListing => OMEGA_PAPER_LISTING,
     }
+}
+
+/// `TextureRecord` in shaders/gbuffer.frag (std430): one object's
+/// projected texture, in a storage buffer indexed by object id (bound only
+/// in the TEXTURE variant, so that `ObjectPush` does not grow).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct TextureRecord {
+    /// Repeats of the image along p and along t.
+    pub repeat: [f32; 2],
+    /// The style's `mix`: 0 leaves the shaded value, 1 multiplies fully.
+    pub amount: f32,
+    pub layer: u32,
+    /// (cos, sin) of the texture's t axis in the projector frame (b, h).
+    pub rotation: [f32; 2],
+    pub unused: [f32; 2],
 }
 
 /// `BlurPush` in shaders/enhance_blur.comp (std430).
@@ -167,6 +187,10 @@ const _: () = {
     assert!(offset_of!(ObjectPush, layer) == 100);
     assert!(offset_of!(ObjectPush, curve_first) == 104);
     assert!(offset_of!(ObjectPush, curve_count) == 108);
+    assert!(size_of::<TextureRecord>() == 32);
+    assert!(offset_of!(TextureRecord, amount) == 8);
+    assert!(offset_of!(TextureRecord, layer) == 12);
+    assert!(offset_of!(TextureRecord, rotation) == 16);
     assert!(size_of::<BlurPush>() == 40);
     assert!(size_of::<EnhancePush>() == 44);
     assert!(size_of::<DisplayPush>() == 48);

@@ -8,6 +8,7 @@ pub mod gbuffer_pass;
 pub mod geometry;
 pub mod gpu_types;
 pub mod half;
+pub mod image_array;
 pub mod object_feed;
 pub mod omega_probe;
 pub mod readback;

@@ -22,9 +22,10 @@ use super::enhance_pass::{DepthFrame, EnhancePass};
 use super::gbuffer_pass::{draw_order, DrawList, GBufferFeatures, GBufferPass};
 use super::geometry::Geometry;
 use super::gpu_types::{
-    omega_formula, CameraUniform, ObjectPush, BAKED_OMEGA, TRANSFER_ANALYTIC, TRANSFER_GRAY, TRANSFER_NONE,
-    TRANSFER_TEXTURE,
+    omega_formula, CameraUniform, ObjectPush, BAKED_OMEGA, BAKED_RAMP, TRANSFER_ANALYTIC, TRANSFER_GRAY, TRANSFER_NONE,
+    TRANSFER_RAMP, TRANSFER_TEXTURE,
 };
+use super::image_array::{ImageArray, ImagePlan};
 use super::object_feed::ObjectFeedBuffers;
 use super::readback::{FrameImages, HostFrame, Readbacks};
 pub use super::readback::{FrameRequest, GBufferReadback};
@@ -73,6 +74,10 @@ pub struct Renderer {
     transfer: Option<TransferArray>,
     /// Bound in the G-buffer descriptor set; owned here so it lives as long.
     _curves: Option<Buffer>,
+    /// Projected textures, where some object has one.
+    images: Option<ImageArray>,
+    /// Each object's texture as built (textures are fixed per renderer).
+    textures: Vec<Option<crate::projected_texture::ObjectTexture>>,
     plan: TransferPlan,
     /// What positions and matrices are relative to on the GPU.
     origin: DVec3,
@@ -146,6 +151,16 @@ fn object_push(id: u32, f: &FeatureSet, m: &ShadeMode, origin: DVec3) -> ObjectP
         },
         ShadeMode::BakedOmega { layer } => ObjectPush {
             transfer: BAKED_OMEGA,
+            layer,
+            ..push
+        },
+        ShadeMode::Ramp { layer } => ObjectPush {
+            transfer: TRANSFER_RAMP,
+            layer,
+            ..push
+        },
+        ShadeMode::BakedRamp { layer } => ObjectPush {
+            transfer: BAKED_RAMP,
             layer,
             ..push
         },
@@ -244,7 +259,13 @@ impl Renderer {
         )?;
         let plan = TransferPlan::new(resolved, look.transfer_texels, settings.omega, settings.curves);
         let transfer = if plan.needs_texture() {
-            Some(TransferArray::new(device, &ctx, &plan.layers, plan.texels)?)
+            Some(TransferArray::new(
+                device,
+                &ctx,
+                &plan.layers,
+                plan.texels,
+                plan.channels,
+            )?)
         } else {
             None
         };
@@ -258,6 +279,12 @@ impl Renderer {
         } else {
             None
         };
+        let image_plan = ImagePlan::new(resolved).map_err(GpuError::Unsupported)?;
+        let images = match &image_plan {
+            Some(p) => Some(ImageArray::new(device, &ctx, p)?),
+            None => None,
+        };
+        let colored_images = image_plan.as_ref().is_some_and(|p| !p.gray);
         let paper_listing = resolved
             .features
             .iter()
@@ -275,7 +302,7 @@ impl Renderer {
             settings.extent,
             normals,
             settings.intensity,
-            models_in_use.contains(&ShadingModel::Gooch),
+            models_in_use.contains(&ShadingModel::Gooch) || plan.uses_ramps() || colored_images,
             settings.samples,
         )?;
         let pushes = object_pushes(scene, resolved, &plan, origin);
@@ -302,6 +329,7 @@ impl Renderer {
                 models: models_in_use.clone(),
                 vertex_normals,
                 records: feed.as_ref().map(|f| &f.records),
+                images: images.as_ref(),
             },
         )?;
         let enhance = match fused {
@@ -324,6 +352,8 @@ impl Renderer {
             camera,
             transfer,
             _curves: curves,
+            images,
+            textures: resolved.features.iter().map(|f| f.texture.clone()).collect(),
             plan,
             origin,
             targets,
@@ -373,6 +403,9 @@ impl Renderer {
         if let Some(t) = &self.transfer {
             v.push(&t.image);
         }
+        if let Some(i) = &self.images {
+            v.push(&i.image);
+        }
         v.iter().map(|i| i.name.clone()).collect()
     }
 
@@ -418,7 +451,13 @@ impl Renderer {
     pub fn update_transfer(&mut self, index: usize, f: &TransferFn) -> Result<(), GpuError> {
         let layer = self.plan.transfer_layers.get(index).copied().flatten();
         match (layer, self.transfer.as_mut()) {
-            (Some(l), Some(t)) if f.needs_texture() => t.update_layer(&self.ctx, l, &f.bake(t.texels)),
+            (Some(l), Some(t)) if f.needs_texture() && (t.channels == 4 || f.ramp().is_none()) => {
+                let data = match t.channels {
+                    4 => f.bake_rgba(t.texels),
+                    _ => f.bake(t.texels),
+                };
+                t.update_layer(&self.ctx, l, &data)
+            }
             _ => Err(GpuError::Unsupported(format!(
                 "transfer function {index} has no texture layer to update"
             ))),
@@ -597,24 +636,36 @@ impl Renderer {
             let t = resolved.transfers.get(f.transfer).ok_or_else(|| {
                 GpuError::Unsupported(format!("object {k}: transfer function {} does not exist", f.transfer))
             })?;
+            let layer = || {
+                self.plan
+                    .transfer_layers
+                    .get(f.transfer)
+                    .copied()
+                    .flatten()
+                    .ok_or_else(|| {
+                        GpuError::Unsupported(format!(
+                            "object {k}: transfer function {} has no texture layer",
+                            f.transfer
+                        ))
+                    })
+            };
             let mode = match t {
                 TransferFn::None => ShadeMode::None,
                 TransferFn::Gray(g) => ShadeMode::Gray(*g as f32),
-                _ => ShadeMode::Texture {
-                    layer: self
-                        .plan
-                        .transfer_layers
-                        .get(f.transfer)
-                        .copied()
-                        .flatten()
-                        .ok_or_else(|| {
-                            GpuError::Unsupported(format!(
-                                "object {k}: transfer function {} has no texture layer",
-                                f.transfer
-                            ))
-                        })?,
-                },
+                // A ramp needs the colour target and an RGBA array.
+                TransferFn::Colors(_) if !self.plan.uses_ramps() => {
+                    return Err(GpuError::Unsupported(format!(
+                        "object {k}: this renderer was built without colour ramps"
+                    )))
+                }
+                TransferFn::Colors(_) => ShadeMode::Ramp { layer: layer()? },
+                _ => ShadeMode::Texture { layer: layer()? },
             };
+            if self.textures.get(k) != Some(&f.texture) {
+                return Err(GpuError::Unsupported(format!(
+                    "object {k}: projected textures are fixed when the renderer is built"
+                )));
+            }
             if !self.supports_shading(f.shading) {
                 return Err(GpuError::Unsupported(format!(
                     "object {k}: no {} pipeline in this renderer",

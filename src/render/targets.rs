@@ -90,7 +90,8 @@ impl GBufferTargets {
                 false => Some(image(
                     intensity_format(intensity, color),
                     attachment | copy,
-                    "gbuffer intensity",
+                    // Named apart so that `--json` shows which one a scene got.
+                    if color { "gbuffer colour" } else { "gbuffer intensity" },
                 )?),
             },
             normal: match normals {

@@ -13,12 +13,17 @@ use crate::gpu::{Buffer, BufferDesc, Device, GpuError, Image, ImageDesc, VkResul
 use super::targets::check_format;
 
 pub const FORMAT: vk::Format = vk::Format::R32_SFLOAT;
+/// The array's format where some object uses a colour ramp: gray layers
+/// then hold their value in r, g and b.
+pub const RGBA_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
 
 pub struct TransferArray {
     pub image: Image,
     pub sampler: Sampler,
     pub texels: u32,
     pub layers: u32,
+    /// Values per texel: 1, or 4 for RGBA.
+    pub channels: u32,
     /// Bytes copied to the image so far: lets tests check that an edit
     /// uploads one layer and nothing else.
     pub bytes_uploaded: u64,
@@ -27,21 +32,33 @@ pub struct TransferArray {
 }
 
 impl TransferArray {
-    /// Uploads baked layers, each `texels` long.
-    pub fn new(device: &Arc<Device>, ctx: &CommandContext, baked: &[Vec<f32>], texels: u32) -> Result<Self, GpuError> {
-        // Linear filtering of R32_SFLOAT is optional in Vulkan; lavapipe and
-        // desktop GPUs have it, and the check makes the failure explicit.
-        check_format(device, FORMAT, vk::FormatFeatureFlags::SAMPLED_IMAGE_FILTER_LINEAR)?;
+    /// Uploads baked layers, each `texels` long of `channels` (1 or 4)
+    /// values a texel.
+    pub fn new(
+        device: &Arc<Device>,
+        ctx: &CommandContext,
+        baked: &[Vec<f32>],
+        texels: u32,
+        channels: u32,
+    ) -> Result<Self, GpuError> {
+        let format = if channels == 4 { RGBA_FORMAT } else { FORMAT };
+        // Linear filtering of 32-bit floats is optional in Vulkan; lavapipe
+        // and desktop GPUs have it, and the check makes the failure explicit.
+        check_format(device, format, vk::FormatFeatureFlags::SAMPLED_IMAGE_FILTER_LINEAR)?;
         let layers = baked.len() as u32;
         let image = Image::new(
             device,
             ImageDesc::new_2d_array(
-                FORMAT,
+                format,
                 [texels, 1],
                 layers,
                 vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST,
             ),
-            "transfer function array",
+            if channels == 4 {
+                "transfer function array (rgba)"
+            } else {
+                "transfer function array"
+            },
         )?;
         let info = vk::SamplerCreateInfo::default()
             .mag_filter(vk::Filter::LINEAR)
@@ -56,7 +73,10 @@ impl TransferArray {
         let sampler = Sampler::from_raw(device, sampler, "transfer function sampler");
         let staging = Buffer::new(
             device,
-            BufferDesc::new_upload(texels as u64 * layers as u64 * 4, vk::BufferUsageFlags::TRANSFER_SRC),
+            BufferDesc::new_upload(
+                texels as u64 * layers as u64 * channels as u64 * 4,
+                vk::BufferUsageFlags::TRANSFER_SRC,
+            ),
             "transfer function staging",
         )?;
         let mut array = Self {
@@ -64,6 +84,7 @@ impl TransferArray {
             sampler,
             texels,
             layers,
+            channels,
             bytes_uploaded: 0,
             staging,
             device: device.clone(),
@@ -76,16 +97,16 @@ impl TransferArray {
     }
 
     fn stage_layer(&mut self, layer: u32, data: &[f32]) -> Result<(), GpuError> {
-        if layer >= self.layers || data.len() != self.texels as usize {
+        let values = (self.texels * self.channels) as usize;
+        if layer >= self.layers || data.len() != values {
             return Err(GpuError::Unsupported(format!(
-                "transfer layer {layer} of {} texels: the array has {} layers of {} texels",
+                "transfer layer {layer} of {} values: the array has {} layers of {values}",
                 data.len(),
                 self.layers,
-                self.texels
             )));
         }
         self.staging
-            .write((layer * self.texels * 4) as usize, bytemuck::cast_slice(data))
+            .write(layer as usize * values * 4, bytemuck::cast_slice(data))
     }
 
     /// Replaces one layer and uploads that layer alone.
@@ -101,7 +122,7 @@ impl TransferArray {
         ctx.begin()?;
         ctx.transition(&self.image, Access::TransferWrite);
         let region = [vk::BufferImageCopy::default()
-            .buffer_offset((layers.start * self.texels * 4) as u64)
+            .buffer_offset((layers.start * self.texels * self.channels * 4) as u64)
             .image_subresource(
                 vk::ImageSubresourceLayers::default()
                     .aspect_mask(vk::ImageAspectFlags::COLOR)
@@ -126,7 +147,7 @@ impl TransferArray {
         };
         ctx.transition(&self.image, Access::FragmentSampled);
         ctx.submit_and_wait()?;
-        self.bytes_uploaded += layers.len() as u64 * self.texels as u64 * 4;
+        self.bytes_uploaded += layers.len() as u64 * self.texels as u64 * self.channels as u64 * 4;
         Ok(())
     }
 }

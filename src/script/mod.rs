@@ -305,7 +305,7 @@ mod tests {
         );
         assert_eq!(
             one(json!({"type": "set"})),
-            "script.json: events[0] (set): nothing to set: expected one of gradient, transfer, projector, visible, shading"
+            "script.json: events[0] (set): nothing to set: expected one of gradient, transfer, projector, visible, shading, texture"
         );
         assert_eq!(
             one(json!({"type": "zoom", "factor": 0})),

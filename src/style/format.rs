@@ -8,6 +8,7 @@
 
 use std::fmt;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use glam::DVec3;
 use serde::de;
@@ -18,9 +19,11 @@ use serde_with::skip_serializing_none;
 use super::contrast::Contrast;
 use super::values::{Array, Checked, Count, Finite, FormatError, Name, Named, Obj, Rule};
 use super::{Selector, Style, StyleError};
+use crate::color_ramp::{check_stops, parse_hex, to_hex, ColorRamp, RampSpace};
 use crate::look::{check_range, DirectionSource, EdgeSettings, Look, ObjectStyle, UnsharpSettings, UNIT};
 use crate::math::gradient::{Formula, GradientParams};
 use crate::math::projector::{check_scale, unit_direction};
+use crate::projected_texture::{ProjectedTexture, TextureImage, MAX_REPEAT};
 use crate::shading::ShadingModel;
 use crate::transfer::{check_curve, Interpolation, TransferFn};
 
@@ -49,6 +52,12 @@ number_rules! {
     DepthThreshold => |x| check_range(x, &EdgeSettings::DEPTH_THRESHOLD);
     Strength => |x| check_range(x, &EdgeSettings::STRENGTH);
     Sigma => |x| check_range(x, &UnsharpSettings::SIGMA);
+    /// Repeats of a projected texture: non-zero, at most MAX_REPEAT either way.
+    Repeat => |x| if x != 0.0 && x.abs() <= MAX_REPEAT {
+        Ok(x)
+    } else {
+        Err(format!("repeat {x} is out of range: expected 0 < |repeat| <= {MAX_REPEAT}"))
+    };
     Lambda => |x| check_range(x, &UnsharpSettings::LAMBDA);
 }
 
@@ -95,7 +104,7 @@ impl Named for Interpolation {
 
 /// The keys of a per-object patch (a style file's `defaults`, its
 /// `objects[k]` without the selector, and a script's `set` step).
-pub const PATCH_KEYS: &[&str] = &["gradient", "transfer", "projector", "visible", "shading"];
+pub const PATCH_KEYS: &[&str] = &["gradient", "transfer", "projector", "visible", "shading", "texture"];
 
 /// A per-object patch: only what it sets.
 #[skip_serializing_none]
@@ -107,6 +116,7 @@ pub struct Patch {
     pub projector: Option<Obj<ProjectorEntry>>,
     pub visible: Option<bool>,
     pub shading: Option<Name<ShadingModel>>,
+    pub texture: Option<TextureEntry>,
 }
 
 /// `defaults`: a patch's keys and how the initial styles are chosen, which
@@ -121,6 +131,7 @@ pub struct DefaultsEntry {
     pub projector: Option<Obj<ProjectorEntry>>,
     pub visible: Option<bool>,
     pub shading: Option<Name<ShadingModel>>,
+    pub texture: Option<TextureEntry>,
 }
 
 impl DefaultsEntry {
@@ -131,6 +142,7 @@ impl DefaultsEntry {
             projector: self.projector,
             visible: self.visible,
             shading: self.shading,
+            texture: self.texture,
         };
         (self.contrast.map(|c| c.0), patch)
     }
@@ -143,6 +155,7 @@ impl DefaultsEntry {
             projector: p.projector,
             visible: p.visible,
             shading: p.shading,
+            texture: p.texture,
         }
     }
 }
@@ -159,6 +172,7 @@ pub struct ObjectEntry {
     pub projector: Option<Obj<ProjectorEntry>>,
     pub visible: Option<bool>,
     pub shading: Option<Name<ShadingModel>>,
+    pub texture: Option<TextureEntry>,
 }
 
 impl ObjectEntry {
@@ -169,6 +183,7 @@ impl ObjectEntry {
             projector: self.projector,
             visible: self.visible,
             shading: self.shading,
+            texture: self.texture,
         };
         (self.name, self.index, patch)
     }
@@ -182,6 +197,7 @@ impl ObjectEntry {
             projector: p.projector,
             visible: p.visible,
             shading: p.shading,
+            texture: p.texture,
         }
     }
 }
@@ -251,7 +267,8 @@ impl Serialize for Direction {
     }
 }
 
-const TRANSFERS: &str = "\"none\", {\"gray\": g}, {\"curve\": [[x, y], ...]} or {\"image\": \"file.png\"}";
+const TRANSFERS: &str =
+    "\"none\", {\"gray\": g}, {\"curve\": [[x, y], ...]}, {\"image\": \"file.png\"} or {\"colors\": [[x, \"#rrggbb\"], ...]}";
 
 /// A transfer function as written; an image is loaded when the style is
 /// built, relative to the file that names it.
@@ -271,6 +288,8 @@ pub struct TransferTable {
     pub curve: Option<Curve>,
     pub interpolation: Option<Name<Interpolation>>,
     pub image: Option<String>,
+    pub colors: Option<Stops>,
+    pub space: Option<Name<RampSpace>>,
 }
 
 impl<'de> Deserialize<'de> for TransferEntry {
@@ -291,11 +310,19 @@ impl<'de> Deserialize<'de> for TransferEntry {
             }
             fn visit_map<A: de::MapAccess<'de>>(self, map: A) -> Result<TransferEntry, A::Error> {
                 let t = TransferTable::deserialize(de::value::MapAccessDeserializer::new(map))?;
-                let kinds = [t.gray.is_some(), t.curve.is_some(), t.image.is_some()];
+                let kinds = [
+                    t.gray.is_some(),
+                    t.curve.is_some(),
+                    t.image.is_some(),
+                    t.colors.is_some(),
+                ];
                 if kinds.into_iter().filter(|&k| k).count() != 1 {
                     return Err(de::Error::custom(
-                        "needs exactly one of \"gray\", \"curve\" or \"image\"",
+                        "needs exactly one of \"gray\", \"curve\", \"image\" or \"colors\"",
                     ));
+                }
+                if t.space.is_some() && t.colors.is_none() {
+                    return Err(de::Error::custom("\"space\" belongs to \"colors\""));
                 }
                 Ok(TransferEntry::Table(t))
             }
@@ -334,6 +361,59 @@ impl Serialize for Curve {
     }
 }
 
+/// One stop of a colour ramp: `[x, "#rrggbb"]`.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize)]
+pub struct Stop(pub Finite, pub Hex);
+
+/// An sRGB colour written `#rrggbb` (or `#rgb`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Hex(pub [f64; 3]);
+
+impl<'de> Deserialize<'de> for Hex {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let s = String::deserialize(d)?;
+        parse_hex(&s).map(Self).map_err(de::Error::custom)
+    }
+}
+
+impl Serialize for Hex {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(&to_hex(self.0))
+    }
+}
+
+/// The stops of a colour ramp, checked by [`check_stops`].
+#[derive(Clone, Debug)]
+pub struct Stops(pub Vec<(f64, [f64; 3])>);
+
+impl<'de> Deserialize<'de> for Stops {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let stops: Vec<(f64, [f64; 3])> = Vec::<Stop>::deserialize(d)?
+            .into_iter()
+            .map(|Stop(x, c)| (x.0, c.0))
+            .collect();
+        check_stops(&stops).map_err(de::Error::custom)?;
+        Ok(Self(stops))
+    }
+}
+
+impl Serialize for Stops {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(self.0.iter().map(|&(x, c)| Stop(Finite(x), Hex(c))))
+    }
+}
+
+impl Named for RampSpace {
+    const WHAT: &'static str = "colour space";
+    const ALL: &'static [Self] = &[RampSpace::Oklab, RampSpace::Srgb];
+    fn name(self) -> &'static str {
+        match self {
+            RampSpace::Oklab => "oklab",
+            RampSpace::Srgb => "srgb",
+        }
+    }
+}
+
 impl TransferEntry {
     /// The transfer function; `base` resolves a relative image path.
     fn load(self, base: &Path) -> Result<TransferFn, FormatError> {
@@ -343,6 +423,11 @@ impl TransferEntry {
         };
         if let Some(g) = t.gray {
             return Ok(TransferFn::Gray(g.0));
+        }
+        if let Some(Stops(stops)) = t.colors {
+            let space = t.space.map_or(RampSpace::default(), |s| s.0);
+            let ramp = ColorRamp::new(stops, space).map_err(|m| FormatError::new("colors", m))?;
+            return Ok(TransferFn::Colors(ramp));
         }
         if let Some(Curve(points)) = t.curve {
             let interpolation = t.interpolation.map_or(Interpolation::Smooth, |i| i.0);
@@ -380,7 +465,92 @@ impl Patch {
         }
         s.visible = self.visible;
         s.shading = self.shading.map(|m| m.0);
+        if let Some(t) = self.texture {
+            s.texture = Some(t.load(base).map_err(|e| e.under("texture"))?);
+        }
         Ok(s)
+    }
+}
+
+/// A projected texture as written: `"none"` or a table.
+#[derive(Debug)]
+pub enum TextureEntry {
+    None,
+    Table(TextureTable),
+}
+
+#[skip_serializing_none]
+#[derive(Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct TextureTable {
+    pub image: String,
+    pub repeat: Option<Array<Checked<Repeat>, 2>>,
+    pub mix: Option<Checked<Unit>>,
+}
+
+const TEXTURES: &str = "\"none\" or {\"image\": \"file.png\", \"repeat\": [u, v], \"mix\": m}";
+
+impl<'de> Deserialize<'de> for TextureEntry {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl<'de> de::Visitor<'de> for Visitor {
+            type Value = TextureEntry;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str(TEXTURES)
+            }
+            fn visit_str<E: de::Error>(self, s: &str) -> Result<TextureEntry, E> {
+                match s {
+                    "none" => Ok(TextureEntry::None),
+                    _ => Err(E::custom(format!("unknown texture {s:?}: expected {TEXTURES}"))),
+                }
+            }
+            fn visit_map<A: de::MapAccess<'de>>(self, map: A) -> Result<TextureEntry, A::Error> {
+                TextureTable::deserialize(de::value::MapAccessDeserializer::new(map)).map(TextureEntry::Table)
+            }
+        }
+        d.deserialize_any(Visitor)
+    }
+}
+
+impl Serialize for TextureEntry {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            TextureEntry::None => s.serialize_str("none"),
+            TextureEntry::Table(t) => t.serialize(s),
+        }
+    }
+}
+
+impl TextureEntry {
+    /// The setting; `base` resolves the image path, confined to it.
+    fn load(self, base: &Path) -> Result<Option<Arc<ProjectedTexture>>, FormatError> {
+        let t = match self {
+            TextureEntry::None => return Ok(None),
+            TextureEntry::Table(t) => t,
+        };
+        let rel = PathBuf::from(&t.image);
+        let path = crate::confine::resolve_inside(base, &rel)
+            .map_err(|e| FormatError::new("image", format!("texture image {:?} {e}", t.image)))?;
+        let image = TextureImage::load(&path).map_err(|m| FormatError::new("image", m))?;
+        Ok(Some(Arc::new(ProjectedTexture {
+            path: rel,
+            image: Arc::new(image),
+            repeat: t.repeat.map_or([1.0, 1.0], Array::values),
+            mix: t.mix.map_or(1.0, |m| m.0),
+        })))
+    }
+}
+
+impl From<&Option<Arc<ProjectedTexture>>> for TextureEntry {
+    fn from(t: &Option<Arc<ProjectedTexture>>) -> Self {
+        match t {
+            None => TextureEntry::None,
+            Some(t) => TextureEntry::Table(TextureTable {
+                image: t.path.display().to_string(),
+                repeat: Some(Array::of(t.repeat, Checked::of)),
+                mix: Some(Checked::of(t.mix)),
+            }),
+        }
     }
 }
 

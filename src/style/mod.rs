@@ -111,6 +111,7 @@ impl Default for Style {
                 anchor: None,
                 visible: Some(true),
                 shading: Some(ShadingModel::Gradient),
+                texture: Some(None),
             },
             overrides: Vec::new(),
             look: Look::default(),

@@ -9,6 +9,7 @@ use super::{Selector, Style, StyleError};
 use crate::look::{DirectionSource, FeatureSet, ObjectStyle, Resolved};
 use crate::math::gradient::GradientParams;
 use crate::math::projector::{extent_along, Projector};
+use crate::projected_texture::ObjectTexture;
 use crate::scene::{Object, Scene};
 use crate::transfer::TransferFn;
 
@@ -104,12 +105,17 @@ impl Style {
         gradient.formula = st.formula.unwrap_or_default();
         let projector = default_projector(scene, obj, st).map_err(|e| err(e.to_string()))?;
         Ok(FeatureSet {
-            projector,
             gradient,
             levels: st.levels.unwrap_or([0.0, 1.0]),
             transfer,
             visible: st.visible.unwrap_or(true),
             shading: st.shading.unwrap_or_default(),
+            texture: st
+                .texture
+                .clone()
+                .flatten()
+                .map(|t| ObjectTexture::new((*t).clone(), &projector, &obj.obb)),
+            projector,
         })
     }
 }

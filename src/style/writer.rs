@@ -9,7 +9,7 @@ use serde_json::ser::Formatter;
 
 use super::format::{
     Curve, DefaultsEntry, Direction, DisplayEntry, EdgesEntry, EnhanceEntry, GradientEntry, ObjectEntry, Patch,
-    ProjectorEntry, StyleFile, Texels, TransferEntry, TransferTable, UnsharpEntry,
+    ProjectorEntry, Stops, StyleFile, Texels, TextureEntry, TransferEntry, TransferTable, UnsharpEntry,
 };
 use super::values::{Array, Checked, Count, Finite, Name, Obj};
 use super::{Selector, Style};
@@ -98,6 +98,7 @@ impl From<&ObjectStyle> for Patch {
             projector,
             visible: s.visible,
             shading: s.shading.map(Name),
+            texture: s.texture.as_ref().map(TextureEntry::from),
         }
     }
 }
@@ -117,6 +118,11 @@ impl From<&TransferFn> for TransferEntry {
             },
             TransferFn::Image { path, .. } => TransferTable {
                 image: Some(path.display().to_string()),
+                ..TransferTable::default()
+            },
+            TransferFn::Colors(r) => TransferTable {
+                colors: Some(Stops(r.stops.clone())),
+                space: Some(Name(r.space)),
                 ..TransferTable::default()
             },
         };

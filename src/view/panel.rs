@@ -304,6 +304,8 @@ fn transfer_editor(ui: &mut Ui, st: &mut PanelState, t: &TransferFn) -> Option<T
         TransferFn::Gray(_) => "gray",
         TransferFn::Curve { .. } => "curve",
         TransferFn::Image { .. } => "image",
+        // Shown, not edited here: a ramp comes from a style file.
+        TransferFn::Colors(_) => "colors",
     };
     let mut chosen = kind;
     let mut result = None;
@@ -355,6 +357,14 @@ fn transfer_editor(ui: &mut Ui, st: &mut PanelState, t: &TransferFn) -> Option<T
                     },
                 });
             }
+        }
+        TransferFn::Colors(r) => {
+            let stops: Vec<String> = r
+                .stops
+                .iter()
+                .map(|(x, c)| format!("{x} {}", crate::color_ramp::to_hex(*c)))
+                .collect();
+            ui.label(format!("ramp ({:?}): {}", r.space, stops.join(", ")));
         }
         _ => {}
     }
