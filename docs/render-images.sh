@@ -28,3 +28,9 @@ done
 for s in select manipulate gradient; do
   $p render --script "docs/scripts/$s.json" --out "docs/interaction/$s.png"
 done
+
+# docs/beyond/ramps.md: a colour ramp on the engine, a checker on the built-in
+# assembly and a hatching texture on the engine.
+$p render "$engine" --style docs/beyond/ramp.json --out docs/beyond/ramp-engine.png
+$p render --style docs/beyond/checker.json --out docs/beyond/checker-builtin.png
+$p render "$engine" --style docs/beyond/hatch.json --out docs/beyond/hatch-engine.png
