@@ -170,3 +170,66 @@ impl TransferPlan {
         !self.curve_points.is_empty()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::color_ramp::{ColorRamp, RampSpace};
+    use crate::look::FeatureSet;
+    use crate::math::gradient::GradientParams;
+    use crate::math::projector::Projector;
+
+    fn resolved(transfers: Vec<TransferFn>) -> Resolved {
+        let f = |t: usize| FeatureSet {
+            projector: Projector::new(glam::DVec3::ZERO, glam::DVec3::X, 1.0, 1.0).unwrap(),
+            gradient: GradientParams::new(3.0, 0.5, 1.0).unwrap(),
+            levels: [0.1, 0.9],
+            transfer: t,
+            visible: true,
+            shading: Default::default(),
+            texture: None,
+        };
+        Resolved {
+            features: (0..transfers.len()).map(f).collect(),
+            transfers,
+        }
+    }
+
+    fn ramp() -> TransferFn {
+        TransferFn::Colors(
+            ColorRamp::new(vec![(0.0, [0.0, 0.2, 0.4]), (1.0, [1.0, 0.8, 0.6])], RampSpace::Srgb).unwrap(),
+        )
+    }
+
+    #[test]
+    fn gray_scenes_keep_one_channel_and_ramps_take_rgba_layers() {
+        let curve = TransferFn::Curve {
+            points: vec![[0.0, 0.2], [1.0, 0.9]],
+            interpolation: Interpolation::Linear,
+        };
+        let gray = TransferPlan::new(&resolved(vec![curve.clone()]), 128, OmegaEval::Shader, CurveEval::Baked);
+        assert_eq!((gray.channels, gray.texels, gray.layers[0].len()), (1, 128, 128));
+        let both = TransferPlan::new(&resolved(vec![curve, ramp()]), 128, OmegaEval::Shader, CurveEval::Baked);
+        assert!(both.uses_ramps());
+        assert_eq!((both.channels, both.texels), (4, MIN_RAMP_TEXELS));
+        assert!(both.layers.iter().all(|l| l.len() == 4 * MIN_RAMP_TEXELS as usize));
+        assert_eq!(both.per_feature[0], ShadeMode::Texture { layer: 0 });
+        assert_eq!(both.per_feature[1], ShadeMode::Ramp { layer: 1 });
+        // The gray layer holds its value in r, g and b.
+        assert_eq!(&both.layers[0][..4], &[0.2, 0.2, 0.2, 1.0]);
+        let baked = TransferPlan::new(
+            &resolved(vec![ramp()]),
+            128,
+            OmegaEval::Baked { texels: 64 },
+            CurveEval::Baked,
+        );
+        assert_eq!(baked.per_feature[0], ShadeMode::BakedRamp { layer: 0 });
+        let r = resolved(vec![ramp()]);
+        let want = r.features[0].color_of_coordinate(&r.transfers, 1.0);
+        let last = &baked.layers[0][63 * 4..];
+        assert!(
+            (0..3).all(|c| (last[c] as f64 - want[c]).abs() < 1e-6),
+            "{last:?} vs {want:?}"
+        );
+    }
+}
