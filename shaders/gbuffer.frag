@@ -158,7 +158,7 @@ void main() {
 #endif
 #ifdef TEXTURE
     // Explicit gradients, from the interpolated coordinate alone: lavapipe
-    // runs the helper lanes of a 2×2 quad with their buffer loads masked
+    // runs the uncovered lanes of a 2×2 quad with their buffer loads masked
     // off (reading 0), so derivatives of anything loaded per lane would pick
     // the coarsest mip along every triangle edge.
     TextureRecord tr = texture_records[min(obj.id, uint(texture_records.length()) - 1u)];
