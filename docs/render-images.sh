@@ -38,3 +38,9 @@ for pair in "assembly:" "engine:$engine" \
   $p render $f --width 512 --height 384 --out "docs/defaults/$n-auto.png"
   $p render $f --width 512 --height 384 --out "docs/defaults/$n-paper.png" --style docs/defaults/paper.json
 done
+
+# docs/beyond/ramps.md: a colour ramp on the engine, a checker on the built-in
+# assembly and a hatching texture on the engine.
+$p render "$engine" --style docs/beyond/ramp.json --out docs/beyond/ramp-engine.png
+$p render --style docs/beyond/checker.json --out docs/beyond/checker-builtin.png
+$p render "$engine" --style docs/beyond/hatch.json --out docs/beyond/hatch-engine.png
