@@ -14,6 +14,7 @@ use crate::look::Resolved;
 use crate::render::renderer::GBufferReadback;
 use crate::render::settings::Selection;
 use crate::render::{FrameRequest, PassTiming, RenderSettings, Renderer};
+use crate::scene::segment::{self, Mode};
 use crate::scene::{default_scene::default_scene, gltf, Scene};
 use crate::style::Style;
 
@@ -23,6 +24,16 @@ pub fn load_scene(path: Option<&Path>) -> Result<Scene> {
         None => Ok(default_scene()),
         Some(p) => Ok(gltf::load(p)?),
     }
+}
+
+/// `load_scene`, then `--segment` when asked: every object split into its
+/// components or smooth regions before the renderer sees the scene.
+pub fn load_scene_segmented(path: Option<&Path>, segment: Option<Mode>) -> Result<Scene> {
+    let scene = load_scene(path)?;
+    Ok(match segment {
+        Some(mode) => segment::segment_scene(&scene, mode),
+        None => scene,
+    })
 }
 
 #[derive(Clone, Debug)]
@@ -50,6 +61,8 @@ pub struct RenderJob {
     pub selection: Selection,
     pub read_gbuffer: bool,
     pub read_enhance: bool,
+    /// `--segment`: split objects after loading.
+    pub segment: Option<Mode>,
 }
 
 impl Default for RenderJob {
@@ -70,6 +83,7 @@ impl Default for RenderJob {
             selection: Selection::default(),
             read_gbuffer: false,
             read_enhance: false,
+            segment: None,
         }
     }
 }
@@ -118,7 +132,7 @@ pub fn load_style(path: Option<&Path>) -> Result<Style> {
 
 /// Renders a job with a fresh instance and device, torn down before return.
 pub fn render(job: &RenderJob) -> Result<RenderReport> {
-    let scene = load_scene(job.scene.as_deref())?;
+    let scene = load_scene_segmented(job.scene.as_deref(), job.segment)?;
     let style = load_style(job.style.as_deref())?;
     render_scene(scene, style, job)
 }
@@ -244,6 +258,7 @@ impl RenderReport {
             "device": self.device,
             "driver": self.driver,
             "notes": self.scene.notes,
+            "segmentation": self.scene.segmentation,
             "validation": {
                 "enabled": self.validation.is_some(),
                 "errors": errors,
@@ -282,6 +297,7 @@ pub fn info_json(scene: &Scene) -> Value {
         "centre": scene.centre.to_array(),
         "aabb": {"min": scene.aabb.min.to_array(), "max": scene.aabb.max.to_array()},
         "notes": scene.notes,
+        "segmentation": scene.segmentation,
         "per_object": scene.objects.iter().map(|o| json!({
             "id": o.id,
             "name": o.name,

@@ -38,6 +38,8 @@ enum Command {
         scene: Option<PathBuf>,
         #[arg(long)]
         json: bool,
+        #[command(flatten)]
+        segment: SegmentArg,
     },
 }
 
@@ -57,6 +59,17 @@ enum BenchCommand {
     Shading(projtex::bench::shading::Args),
     /// CPU and GPU cost per object, for four ways of getting per-object parameters to the shaders.
     Overhead(projtex::bench::overhead::Args),
+    /// Segments made by `--segment` on the shared models, time per million triangles, engine parts recovered.
+    Segment(projtex::bench::segment::Args),
+}
+
+#[derive(clap::Args)]
+struct SegmentArg {
+    /// Split every mesh object into parts after loading: `components`
+    /// (connected after welding coincident vertices) or `angle=DEG` (also
+    /// at edges sharper than DEG degrees). Parts are named NAME#K.
+    #[arg(long, value_parser = projtex::scene::segment::Mode::parse)]
+    segment: Option<projtex::scene::segment::Mode>,
 }
 
 #[derive(clap::Args)]
@@ -122,6 +135,8 @@ struct RenderArgs {
     /// final frame; its screenshots and styles go beside --out.
     #[arg(long)]
     script: Option<PathBuf>,
+    #[command(flatten)]
+    segment: SegmentArg,
 }
 
 #[derive(clap::Args)]
@@ -147,6 +162,8 @@ struct ViewArgs {
     /// code is 3 if it reported an error.
     #[arg(long)]
     validate: bool,
+    #[command(flatten)]
+    segment: SegmentArg,
 }
 
 fn run() -> Result<ExitCode> {
@@ -161,6 +178,7 @@ fn run() -> Result<ExitCode> {
                 BenchCommand::Defaults(a) => projtex::bench::defaults::run(&a)?,
                 BenchCommand::Shading(a) => projtex::bench::shading::run(&a)?,
                 BenchCommand::Overhead(a) => projtex::bench::overhead::run(&a)?,
+                BenchCommand::Segment(a) => projtex::bench::segment::run(&a)?,
             }
             Ok(ExitCode::SUCCESS)
         }
@@ -171,9 +189,10 @@ fn run() -> Result<ExitCode> {
             device: a.device,
             present: a.present,
             validate: a.validate,
+            segment: a.segment.segment,
         }),
-        Command::Info { scene, json } => {
-            let s = app::load_scene(scene.as_deref())?;
+        Command::Info { scene, json, segment } => {
+            let s = app::load_scene_segmented(scene.as_deref(), segment.segment)?;
             if json {
                 println!("{}", serde_json::to_string_pretty(&app::info_json(&s))?);
             } else {
@@ -188,6 +207,12 @@ fn run() -> Result<ExitCode> {
                 );
                 for n in &s.notes {
                     println!("note: {n}");
+                }
+                if let Some(g) = &s.segmentation {
+                    println!(
+                        "segmented ({}): {} objects split into {}, {} objects now, {:.1} ms",
+                        g.mode, g.split_objects, g.segments_made, g.objects_after, g.total_ms
+                    );
                 }
                 println!(
                     "{:>5}  {:<32} {:>6}  {:>34}  {:>34}",
@@ -247,6 +272,7 @@ fn run() -> Result<ExitCode> {
                 device: a.device.clone(),
                 frames: a.frames,
                 selection,
+                segment: a.segment.segment,
                 ..RenderJob::default()
             };
             let report = match &script {

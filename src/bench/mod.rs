@@ -11,6 +11,7 @@ pub mod measure;
 pub mod obb;
 pub mod overhead;
 pub mod report;
+pub mod segment;
 pub mod shading;
 
 use std::path::PathBuf;

@@ -82,6 +82,7 @@ impl SceneBuilder {
                 ..Default::default()
             },
             notes: self.notes,
+            segmentation: None,
         };
         for (k, o) in self.objects.into_iter().enumerate() {
             let first_vertex = scene.positions.len() as u32;

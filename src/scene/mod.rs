@@ -5,6 +5,7 @@ pub mod builder;
 pub mod curved;
 pub mod default_scene;
 pub mod gltf;
+pub mod segment;
 pub mod shapes;
 
 use glam::DVec3;
@@ -71,6 +72,8 @@ pub struct Scene {
     pub stats: SceneStats,
     /// Notes for the user: accepted extensions, skipped primitives.
     pub notes: Vec<String>,
+    /// What `--segment` did, when it ran.
+    pub segmentation: Option<segment::Summary>,
 }
 
 impl Scene {

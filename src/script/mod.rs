@@ -220,7 +220,7 @@ pub fn render(
     script: &Script,
     out: &Path,
 ) -> Result<(crate::app::RenderReport, ScriptOutput)> {
-    let scene = crate::app::load_scene(job.scene.as_deref())?;
+    let scene = crate::app::load_scene_segmented(job.scene.as_deref(), job.segment)?;
     let style = crate::app::load_style(job.style.as_deref())?;
     let mut session = Session::new(scene, style, job)?;
     let written = run(&mut session, script, out)?;

@@ -23,7 +23,7 @@ use super::panel::{self, Action, PanelInfo, PanelState, PANEL_POINTS};
 use super::present::{Drawn, Presenter, SceneImage, UiFrame};
 use super::status::{trace_line, FrameStats, Layout};
 use super::{winit_map, ViewArgs};
-use crate::app::{load_scene, RenderJob};
+use crate::app::{load_scene_segmented, RenderJob};
 use crate::gpu::barrier::Access;
 use crate::gpu::surface::Surface;
 use crate::gpu::{Device, Instance, ValidationLog};
@@ -150,6 +150,8 @@ struct Live {
     /// Whether the window has the keyboard focus (keys arrive only then).
     focused: bool,
     trace: bool,
+    /// `--segment`, for files opened later.
+    segment: Option<crate::scene::segment::Mode>,
     window_id: u64,
     window: Arc<Window>,
 }
@@ -219,7 +221,7 @@ impl Live {
         let lay = layout(size, true, ppp);
         let extent = [lay.image[2], lay.image[3]];
         let mut message = None;
-        let scene = match load_scene(args.scene.as_deref()) {
+        let scene = match load_scene_segmented(args.scene.as_deref(), args.segment) {
             Ok(s) => s,
             Err(e) => {
                 message = Some(format!("{e:#}; showing the built-in assembly"));
@@ -274,6 +276,7 @@ impl Live {
             wake_at: None,
             focused: false,
             trace,
+            segment: args.segment,
             window_id,
             window,
         };
@@ -440,7 +443,7 @@ impl Live {
             ));
             return;
         }
-        let opened = load_scene(Some(path)).and_then(|scene| {
+        let opened = load_scene_segmented(Some(path), self.segment).and_then(|scene| {
             self.presenter.wait_frames()?;
             let extent = [self.layout.image[2], self.layout.image[3]];
             new_session(&self.device, self.validation.clone(), scene, Style::default(), extent)

@@ -38,6 +38,8 @@ pub struct ViewArgs {
     pub device: Option<String>,
     pub present: PresentMode,
     pub validate: bool,
+    /// `--segment`: split objects after loading (opened files too).
+    pub segment: Option<crate::scene::segment::Mode>,
 }
 
 /// Opens the window and runs until it is closed. Exit codes: 0, 1 without
