@@ -28,3 +28,9 @@ done
 for s in select manipulate gradient; do
   $p render --script "docs/scripts/$s.json" --out "docs/interaction/$s.png"
 done
+
+# docs/beyond/segment.md: ToyCar as loaded and segmented.
+car="$models/ToyCar/ToyCar.gltf"
+$p render "$car" --out docs/beyond/segment-toycar-before.png --width 800 --height 600
+$p render "$car" --segment components --out docs/beyond/segment-toycar-components.png --width 800 --height 600
+$p render "$car" --segment angle=30 --out docs/beyond/segment-toycar-angle30.png --width 800 --height 600

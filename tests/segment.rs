@@ -62,6 +62,23 @@ fn segments_are_objects_for_the_cli_json_and_styles() {
     assert_eq!(s["segments_made"], 49);
     assert!(s["total_ms"].as_f64().unwrap() > 0.0);
     assert_eq!(v["validation"]["errors"], 0);
+    // Costs nothing in the frame: the same images and passes as without.
+    let mut unsegmented = vec!["render", car, "--json"];
+    unsegmented.extend(size);
+    let o = projtex(&dir, &unsegmented);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let u: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(u["images"], v["images"]);
+    let names = |j: &serde_json::Value| -> Vec<serde_json::Value> {
+        j["passes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| p["name"].clone())
+            .collect()
+    };
+    assert_eq!(names(&u), names(&v));
+    assert!(u["segmentation"].is_null());
     // Without segmentation the segment's name is unknown.
     let mut plain = vec!["render", car, "--style", style];
     plain.extend(size);

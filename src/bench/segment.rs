@@ -189,7 +189,7 @@ fn thread_cpu_ms() -> Option<f64> {
     // SAFETY: `ts` is a valid, writable timespec for the call's duration,
     // and the clock id is a constant of the C library.
     let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
-    (rc == 0).then(|| ts.tv_sec as f64 * 1e3 + ts.tv_nsec as f64 * 1e-6)
+    (rc == 0).then_some(ts.tv_sec as f64 * 1e3 + ts.tv_nsec as f64 * 1e-6)
 }
 
 #[cfg(not(unix))]

@@ -193,6 +193,18 @@ pub fn weld(positions: &[DVec3], triangles: &[[u32; 3]]) -> Weld {
         of_vertex[v] = id;
     }
 
+    // Most neighbour cells are empty (ε is tiny): a bit per hashed cell key
+    // answers those misses without probing the map.
+    let bits_len = (cell_keys.len() * 16).next_power_of_two().max(64);
+    let bit_of = |k: u64| {
+        let h = (k ^ (k >> 31)).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+        (h >> 20) as usize & (bits_len - 1)
+    };
+    let mut occupied = vec![0u64; bits_len / 64];
+    for c in &cell_keys {
+        let b = bit_of(key(*c));
+        occupied[b / 64] |= 1 << (b % 64);
+    }
     let mut uf = UnionFind::new(cell_keys.len() as u32);
     let limit2 = tolerance * tolerance;
     for (k, c) in cell_keys.iter().enumerate() {
@@ -206,7 +218,12 @@ pub fn weld(positions: &[DVec3], triangles: &[[u32; 3]]) -> Weld {
             if nb.iter().any(|&x| x < 0 || x > AXIS as i64) {
                 continue;
             }
-            let Some(&other) = cells.get(&key(nb.map(|x| x as u64))) else {
+            let k_nb = key(nb.map(|x| x as u64));
+            let b = bit_of(k_nb);
+            if occupied[b / 64] & (1 << (b % 64)) == 0 {
+                continue;
+            }
+            let Some(&other) = cells.get(&k_nb) else {
                 continue;
             };
             if uf.find(k as u32) == uf.find(other) {
