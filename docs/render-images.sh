@@ -44,3 +44,9 @@ done
 $p render "$engine" --style docs/beyond/ramp.json --out docs/beyond/ramp-engine.png
 $p render --style docs/beyond/checker.json --out docs/beyond/checker-builtin.png
 $p render "$engine" --style docs/beyond/hatch.json --out docs/beyond/hatch-engine.png
+
+# docs/beyond/segment.md: ToyCar as loaded and segmented.
+car="$models/ToyCar/ToyCar.gltf"
+$p render "$car" --out docs/beyond/segment-toycar-before.png --width 800 --height 600
+$p render "$car" --segment components --out docs/beyond/segment-toycar-components.png --width 800 --height 600
+$p render "$car" --segment angle=30 --out docs/beyond/segment-toycar-angle30.png --width 800 --height 600
