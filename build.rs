@@ -35,6 +35,7 @@ const PROGRAMS: &[(&str, &str, &[&str])] = &[
             "PHONG|CEL|GOOCH",
             "COLOR",
             "INDIRECT",
+            "CONTOURS",
         ],
     ),
     ("enhance_blur.comp", "blur", &["FROM_DEPTH", "MSAA"]),

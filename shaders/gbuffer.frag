@@ -107,6 +107,36 @@ float curve(uint first, uint count, float x) {
 }
 #endif
 
+#ifdef CONTOURS
+// Per object (index id - 1): line width in pixels, strength. Bound only in
+// the variant of scenes that draw contours (src/render/contours.rs).
+layout(set = 0, binding = 8, std430) readonly buffer ContourParams {
+    vec2 contour_params[];
+};
+
+// How much of the line at the nearest band boundary covers this pixel.
+// x is the band coordinate i^p * q, whose boundaries are the integers
+// 1 <= k < q (0 and q are the object's ends). Its screen gradient turns
+// the distance to k into pixels perpendicular to the line, so the width
+// is the same at every tilt; the profile is a box of the width convolved
+// with a one-pixel box, whose integral across the line is the width
+// (also below one pixel: a tent scaled by the width). Where bands come
+// closer on screen than two line widths they fade out instead of
+// merging into a moire pattern.
+float contour_coverage(float x, vec2 grad, float q, float width) {
+    float g = length(grad);
+    float k = floor(x + 0.5);
+    if (!(g > 0.0) || k < 1.0 || k >= q) {
+        return 0.0;
+    }
+    float t = abs(x - k) / g;
+    float w = max(width, 1.0);
+    float c = min(width, 1.0) * clamp(0.5 * w + 0.5 - t, 0.0, 1.0);
+    float spacing = 1.0 / g;
+    return c * clamp((spacing - (w + 1.0)) / (w + 1.0), 0.0, 1.0);
+}
+#endif
+
 const uint TRANSFER_NONE = 0u;
 const uint TRANSFER_TEXTURE = 1u;
 const uint TRANSFER_GRAY = 2u;
@@ -167,6 +197,15 @@ void main() {
         i = curve(obj.curve_first, obj.curve_count, clamp(p, 0.0, 1.0));
     }
 #endif
+#ifdef CONTOURS
+    // Derivatives in uniform control flow: before any branch below.
+    float band_x = ((i > 0.0) ? pow(clamp(i, 0.0, 1.0), obj.p) : 0.0) * obj.q;
+    vec2 band_grad = vec2(dFdx(band_x), dFdy(band_x));
+    vec2 contour = contour_params[min(obj.id - 1u, uint(contour_params.length()) - 1u)];
+    // A baked layer holds the final intensity, not the band coordinate.
+    float line = (mode == BAKED_OMEGA || obj.q <= 0.0) ? 0.0 : contour_coverage(band_x, band_grad, obj.q, contour.x);
+    float contour_factor = 1.0 - contour.y * line;
+#endif
     float intensity;
     if (mode == BAKED_OMEGA) {
         intensity = i;
@@ -183,10 +222,17 @@ void main() {
 #endif
         intensity = mix(obj.level_lo, obj.level_hi, w);
     }
+#if defined(CONTOURS) && !defined(GOOCH)
+    intensity *= contour_factor;
+#endif
 #ifndef PACKED_INTENSITY
 #ifdef COLOR
 #ifdef GOOCH
-    out_intensity = vec4(mix(GOOCH_COOL, GOOCH_WARM, intensity), 1.0);
+    vec3 gooch = mix(GOOCH_COOL, GOOCH_WARM, intensity);
+#ifdef CONTOURS
+    gooch *= contour_factor;
+#endif
+    out_intensity = vec4(gooch, 1.0);
 #else
     out_intensity = vec4(vec3(intensity), 1.0);
 #endif

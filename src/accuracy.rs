@@ -20,7 +20,7 @@ pub struct ReferenceFrame<'a> {
     pub origin: DVec3,
     pub gbuffer: &'a GBufferReadback,
 }
-use crate::math::gradient::{band_edge_distance, band_edge_input_distance};
+use crate::math::gradient::{band_edge_distance_real, band_edge_input_distance_real};
 use crate::math::stability::EDGE_ZONE;
 
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -75,9 +75,11 @@ pub fn compare_gbuffer(r: &ReferenceFrame, delta: f64) -> Comparison {
                 continue;
             }
             let f = &r.resolved.features[id as usize - 1];
-            if f.shading != ShadingModel::Gradient {
+            if f.shading != ShadingModel::Gradient || f.contours.is_some() {
                 // Normal-based models need the surface normal, which a
-                // position reconstructed from depth does not give.
+                // position reconstructed from depth does not give; contour
+                // lines need screen-space derivatives (their own test,
+                // tests/contours.rs, measures them).
                 c.other_models += 1;
                 continue;
             }
@@ -88,17 +90,14 @@ pub fn compare_gbuffer(r: &ReferenceFrame, delta: f64) -> Comparison {
             let gpu = g.intensity[k] as f64;
             let err = (gpu - v0).abs();
             let input = r.resolved.transfers[f.transfer].eval(p);
-            let band = if f.gradient.q > 0 {
-                (f.levels[1] - f.levels[0]) / f.gradient.q as f64
-            } else {
-                0.0
-            };
+            let q = f.bands();
+            let band = if q > 0.0 { (f.levels[1] - f.levels[0]) / q } else { 0.0 };
             // Next to an edge of (nearly) hard bands, within the f32
             // resolution of i^p · q, a pixel may take either band.
-            let jumps = f.gradient.q > 0 && f.gradient.f >= 0.99;
+            let jumps = q > 0.0 && f.gradient.f >= 0.99;
             let at_edge = jumps
-                && (band_edge_distance(input, &f.gradient) < EDGE_ZONE
-                    || band_edge_input_distance(input, &f.gradient) < delta);
+                && (band_edge_distance_real(input, q, f.gradient.p) < EDGE_ZONE
+                    || band_edge_input_distance_real(input, q, f.gradient.p) < delta);
             if at_edge {
                 c.stiff += 1;
                 if band > 1.0 / 255.0 {

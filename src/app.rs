@@ -104,6 +104,8 @@ pub struct RenderReport {
     pub record_ms: f64,
     pub frame_ms: f64,
     pub images: Vec<String>,
+    /// Buffers only some styles need (see `Renderer::feature_buffer_names`).
+    pub buffers: Vec<String>,
     pub device: String,
     pub driver: String,
     pub validation: Option<Arc<ValidationLog>>,
@@ -177,6 +179,7 @@ pub fn render_scene(scene: Scene, mut style: Style, job: &RenderJob) -> Result<R
     }
     let (passes, gpu_frame_ms, record_ms, frame_ms, last) = series.finish();
     let images = renderer.image_names();
+    let buffers = renderer.feature_buffer_names();
     let origin = renderer.origin();
     let vertex_normals = renderer.vertex_normals();
     let (dev_name, driver) = (device.name.clone(), device.driver.clone());
@@ -196,6 +199,7 @@ pub fn render_scene(scene: Scene, mut style: Style, job: &RenderJob) -> Result<R
         record_ms,
         frame_ms,
         images,
+        buffers,
         device: dev_name,
         driver,
         validation,
@@ -240,6 +244,7 @@ impl RenderReport {
             "record_ms": self.record_ms,
             "frame_ms": self.frame_ms,
             "images": self.images,
+            "buffers": self.buffers,
             "vertex_normals": self.vertex_normals,
             "device": self.device,
             "driver": self.driver,

@@ -10,6 +10,7 @@ pub mod camera;
 pub mod confine;
 pub mod gpu;
 pub mod interact;
+pub mod legend;
 pub mod look;
 pub mod math;
 pub mod output;

@@ -42,6 +42,11 @@ pub struct ObjectStyle {
     /// Hidden objects are not drawn (to look inside an assembly).
     pub visible: Option<bool>,
     pub shading: Option<ShadingModel>,
+    /// Metric bands: each band this long in scene units along the
+    /// projector, instead of `q` bands (the later layer of the two wins).
+    pub band_length: Option<f64>,
+    /// Lines at the band boundaries.
+    pub contours: Option<Contours>,
 }
 
 impl ObjectStyle {
@@ -50,8 +55,46 @@ impl ObjectStyle {
         macro_rules! take {
             ($($f:ident),*) => { $( if o.$f.is_some() { self.$f = o.$f.clone(); } )* };
         }
-        take!(q, f, p, levels, formula, transfer, direction, symmetric, scale, anchor, visible, shading);
+        take!(
+            q,
+            f,
+            p,
+            levels,
+            formula,
+            transfer,
+            direction,
+            symmetric,
+            scale,
+            anchor,
+            visible,
+            shading,
+            band_length,
+            contours
+        );
+        // `q` and `band_length` both say how many bands there are: the
+        // layer that sets one of them replaces the other.
+        if o.band_length.is_some() && o.q.is_none() {
+            self.q = None;
+        } else if o.q.is_some() && o.band_length.is_none() {
+            self.band_length = None;
+        }
     }
+}
+
+/// Contour lines at band boundaries, of a constant width on screen.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Contours {
+    /// Line width in pixels.
+    pub width_px: f64,
+    /// How dark a line is: 1 = black.
+    pub strength: f64,
+}
+
+impl Contours {
+    /// Below a quarter pixel a line is a faint gray, not a line; above 16
+    /// pixels it hides the bands it counts.
+    pub const WIDTH_PX: RangeInclusive<f64> = 0.25..=16.0;
+    pub const STRENGTH: RangeInclusive<f64> = UNIT;
 }
 
 /// One resolved feature set F_id = (P_id, G_id).
@@ -65,9 +108,24 @@ pub struct FeatureSet {
     pub transfer: usize,
     pub visible: bool,
     pub shading: ShadingModel,
+    /// Metric bands: the band length in scene units (then `gradient.q` is
+    /// 0 and [`FeatureSet::bands`] counts the bands).
+    pub band_length: Option<f64>,
+    pub contours: Option<Contours>,
 }
 
 impl FeatureSet {
+    /// The band count ω uses: `q`, or for metric bands the length the
+    /// projector maps to [0, 1] (s·L) over the band length, a real number.
+    /// It follows the projector's scale, so an edit of the scale keeps the
+    /// bands metric.
+    pub fn bands(&self) -> f64 {
+        match self.band_length {
+            Some(b) => self.projector.scale * self.projector.extent / b,
+            None => self.gradient.q as f64,
+        }
+    }
+
     /// The f64 reference intensity of a world-space point on this object.
     pub fn intensity(&self, transfers: &[TransferFn], v: DVec3) -> f64 {
         self.intensity_of_coordinate(transfers, self.projector.project(v).x)
@@ -77,7 +135,11 @@ impl FeatureSet {
     /// levels(ω(γ(p))).
     pub fn intensity_of_coordinate(&self, transfers: &[TransferFn], p: f64) -> f64 {
         let i = transfers[self.transfer].eval(p);
-        let w = crate::math::gradient::omega_f64(i, &self.gradient);
+        let g = &self.gradient;
+        let w = match self.band_length {
+            Some(_) => crate::math::gradient::omega_real_f64(i, self.bands(), g.f, g.p),
+            None => crate::math::gradient::omega_f64(i, g),
+        };
         self.levels[0] + (self.levels[1] - self.levels[0]) * w
     }
 }

@@ -89,6 +89,11 @@ struct RenderArgs {
     /// Print one JSON object with counts, passes and validation on stdout.
     #[arg(long)]
     json: bool,
+    /// Draw a scale legend in the lower left corner: a bar of 5 bands per
+    /// band length of the metric objects, labelled (glTF files in metres,
+    /// the built-in assembly in millimetres).
+    #[arg(long)]
+    legend: bool,
     /// Run with the Vulkan validation layer (and synchronization validation)
     /// and count its errors and warnings.
     #[arg(long)]
@@ -249,7 +254,7 @@ fn run() -> Result<ExitCode> {
                 selection,
                 ..RenderJob::default()
             };
-            let report = match &script {
+            let mut report = match &script {
                 Some(s) => {
                     let (report, written) = projtex::script::render(&job, s, &a.out)?;
                     for p in written.screenshots.iter().chain(&written.styles) {
@@ -259,6 +264,13 @@ fn run() -> Result<ExitCode> {
                 }
                 None => app::render(&job)?,
             };
+            if a.legend {
+                let unit = match a.scene {
+                    Some(_) => projtex::legend::SceneUnit::METRE,
+                    None => projtex::legend::SceneUnit::MILLIMETRE,
+                };
+                projtex::legend::draw(&mut report.image, &report.resolved, unit).map_err(anyhow::Error::msg)?;
+            }
             projtex::output::write_png(&a.out, &report.image).map_err(anyhow::Error::msg)?;
             let (errors, warnings) = report.validation_counts();
             if a.json {

@@ -282,6 +282,8 @@ mod tests {
             transfer: t,
             visible: true,
             shading: Default::default(),
+            band_length: None,
+            contours: None,
         };
         let r = Resolved {
             features: vec![f(2), f(0), f(2)],

@@ -541,7 +541,10 @@ impl Session {
         }
         // A shading model without a pipeline in this renderer needs a new
         // renderer (its pipeline, and maybe normals or a colour target).
-        if features.iter().any(|f| !self.renderer.supports_shading(f.shading)) {
+        if features
+            .iter()
+            .any(|f| !self.renderer.supports_shading(f.shading) || (f.contours.is_some() && !self.renderer.has_contours()))
+        {
             for (&k, st) in objects.iter().zip(styles) {
                 self.per_object[k] = st.clone();
             }
@@ -651,6 +654,7 @@ impl Session {
         }
         let (passes, gpu_frame_ms, record_ms, frame_ms, last) = series.finish();
         let images = self.renderer.image_names();
+        let buffers = self.renderer.feature_buffer_names();
         let origin = self.renderer.origin();
         let resolved = self.feature_sets();
         let Session {
@@ -679,6 +683,7 @@ impl Session {
             record_ms,
             frame_ms,
             images,
+            buffers,
             device: dev_name,
             driver,
             validation,

@@ -97,23 +97,27 @@ pub fn omega_f64(i: f64, g: &GradientParams) -> f64 {
 }
 
 fn canonical_f64(i: f64, g: &GradientParams) -> f64 {
+    omega_real_f64(i, g.q as f64, g.f, g.p)
+}
+
+/// The canonical ω for a real band count `q` (metric bands, whose count is
+/// a length divided by the band length, `docs/beyond/bands.md`). With `q`
+/// not whole the last band is partial: at i = 1, x = q lies inside band
+/// ⌊q⌋, so ω(1) = (⌊q⌋ + ramp(q − ⌊q⌋)) / q, which is below 1 and still
+/// the end of a non-decreasing function; for a whole `q` it is 1 as before.
+pub fn omega_real_f64(i: f64, q: f64, f: f64, p: f64) -> f64 {
     let c = if i.is_nan() { 0.0 } else { i.clamp(0.0, 1.0) };
-    let ip = if c <= 0.0 { 0.0 } else { c.powf(g.p) };
-    if g.q == 0 {
+    let ip = if c <= 0.0 { 0.0 } else { c.powf(p) };
+    if q <= 0.0 {
         return ip;
     }
-    let q = g.q as f64;
     let x = ip * q;
     let band = x.floor();
     if band >= q {
         return 1.0;
     }
     let m = x - band;
-    let ramp = if g.f < 1.0 {
-        (m - g.f).max(0.0) / (1.0 - g.f)
-    } else {
-        0.0
-    };
+    let ramp = if f < 1.0 { (m - f).max(0.0) / (1.0 - f) } else { 0.0 };
     ((band + ramp) / q).min(1.0)
 }
 
@@ -176,11 +180,17 @@ pub fn listing_f32(i: f32, q: f32, f: f32, p: f32) -> f32 {
 /// Where the fade step is 1 (hard bands) ω jumps by 1/q at an edge, so a
 /// pixel whose input lies this close to an edge may land in either band.
 pub fn band_edge_distance(i: f64, g: &GradientParams) -> f64 {
-    if g.q == 0 {
+    band_edge_distance_real(i, g.q as f64, g.p)
+}
+
+/// [`band_edge_distance`] for a real band count.
+pub fn band_edge_distance_real(i: f64, q: f64, p: f64) -> f64 {
+    if q <= 0.0 {
         return f64::INFINITY;
     }
     let c = i.clamp(0.0, 1.0);
-    let x = if c <= 0.0 { 0.0 } else { c.powf(g.p) } * g.q as f64;
+    let x = if c <= 0.0 { 0.0 } else { c.powf(p) } * q;
+    // A partial last band ends at i = 1 without a jump: no edge there.
     (x - x.round()).abs()
 }
 
@@ -188,16 +198,20 @@ pub fn band_edge_distance(i: f64, g: &GradientParams) -> f64 {
 /// band edge, `(k/q)^(1/p)`, in input units: what a rendered pixel's
 /// coordinate error is compared with.
 pub fn band_edge_input_distance(i: f64, g: &GradientParams) -> f64 {
-    if g.q == 0 {
+    band_edge_input_distance_real(i, g.q as f64, g.p)
+}
+
+/// [`band_edge_input_distance`] for a real band count.
+pub fn band_edge_input_distance_real(i: f64, q: f64, p: f64) -> f64 {
+    if q <= 0.0 {
         return f64::INFINITY;
     }
     let c = i.clamp(0.0, 1.0);
-    let q = g.q as f64;
-    let k0 = (if c <= 0.0 { 0.0 } else { c.powf(g.p) } * q).floor();
+    let k0 = (if c <= 0.0 { 0.0 } else { c.powf(p) } * q).floor();
     [k0 - 1.0, k0, k0 + 1.0, k0 + 2.0]
         .iter()
         .filter(|k| (0.0..=q).contains(*k))
-        .map(|k| ((k / q).powf(1.0 / g.p) - i).abs())
+        .map(|k| ((k / q).powf(1.0 / p) - i).abs())
         .fold(f64::INFINITY, f64::min)
 }
 

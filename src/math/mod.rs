@@ -10,6 +10,7 @@ pub mod eigen;
 pub mod frames;
 pub mod gradient;
 pub mod hull;
+pub mod metric;
 pub mod obb_exact;
 pub mod obb_search;
 pub mod projector;

@@ -52,6 +52,8 @@ pub struct GBufferFeatures<'a> {
     /// The object records' storage buffer, where objects are fed
     /// indirectly; push constants otherwise.
     pub records: Option<&'a Buffer>,
+    /// Contour parameters per object, where some object draws contours.
+    pub contours: Option<&'a Buffer>,
 }
 
 /// The objects of a frame in drawing order: grouped by shading model, so
@@ -119,6 +121,13 @@ impl GBufferPass {
                 vk::ShaderStageFlags::VERTEX,
             ));
         }
+        if features.contours.is_some() {
+            bindings.push(Binding::new(
+                8,
+                vk::DescriptorType::STORAGE_BUFFER,
+                vk::ShaderStageFlags::FRAGMENT,
+            ));
+        }
         let set_layout = pipeline::set_layout(device, &bindings, "gbuffer set layout")?;
         let push_bytes = if indirect {
             0
@@ -152,6 +161,9 @@ impl GBufferPass {
         if let Some(r) = features.records {
             writes = writes.buffer(set, 4, vk::DescriptorType::STORAGE_BUFFER, r.raw);
         }
+        if let Some(c) = features.contours {
+            writes = writes.buffer(set, 8, vk::DescriptorType::STORAGE_BUFFER, c.raw);
+        }
         writes.submit(device);
         let color = features.models.contains(&ShadingModel::Gooch);
         let mut pipelines = Vec::new();
@@ -168,6 +180,7 @@ impl GBufferPass {
                 ("ANALYTIC_CURVE", curves.is_some()),
                 ("COLOR", color),
                 ("INDIRECT", indirect),
+                ("CONTOURS", features.contours.is_some()),
             ]);
             defines.extend(model.define());
             let frag = shaders::variant("gbuffer_frag", &defines);

@@ -2,6 +2,7 @@
 //! display pass, each in its own file, tied together by `renderer.rs`.
 
 pub mod display_pass;
+pub mod contours;
 pub mod enhance_fused;
 pub mod enhance_pass;
 pub mod gbuffer_pass;

@@ -16,6 +16,7 @@ use crate::look::{DisplaySettings, FeatureSet, Look, Resolved};
 use crate::scene::Scene;
 use crate::transfer::TransferFn;
 
+use super::contours::{contour_records, ContourBuffer};
 use super::display_pass::{DisplayPass, Enhancement};
 use super::enhance_fused::{FusedEnhancement, FusedForm};
 use super::enhance_pass::{DepthFrame, EnhancePass};
@@ -73,6 +74,8 @@ pub struct Renderer {
     transfer: Option<TransferArray>,
     /// Bound in the G-buffer descriptor set; owned here so it lives as long.
     _curves: Option<Buffer>,
+    /// Per-object contour parameters, where some object draws contours.
+    contours: Option<ContourBuffer>,
     plan: TransferPlan,
     /// What positions and matrices are relative to on the GPU.
     origin: DVec3,
@@ -114,7 +117,7 @@ fn object_push(id: u32, f: &FeatureSet, m: &ShadeMode, origin: DVec3) -> ObjectP
     let g = &f.gradient;
     let push = ObjectPush {
         projector: f.projector.matrix(origin).as_mat4().to_cols_array_2d(),
-        q: g.q as f32,
+        q: f.bands() as f32,
         f: g.f as f32,
         p: g.p as f32,
         level_lo: f.levels[0] as f32,
@@ -258,6 +261,9 @@ impl Renderer {
         } else {
             None
         };
+        let contours = contour_records(resolved)
+            .map(|r| ContourBuffer::new(device, &r))
+            .transpose()?;
         let paper_listing = resolved
             .features
             .iter()
@@ -302,6 +308,7 @@ impl Renderer {
                 models: models_in_use.clone(),
                 vertex_normals,
                 records: feed.as_ref().map(|f| &f.records),
+                contours: contours.as_ref().map(|c| &c.buffer),
             },
         )?;
         let enhance = match fused {
@@ -324,6 +331,7 @@ impl Renderer {
             camera,
             transfer,
             _curves: curves,
+            contours,
             plan,
             origin,
             targets,
@@ -365,6 +373,22 @@ impl Renderer {
     /// the display compute shader. A window blits it to its swapchain.
     pub fn output(&self) -> &Image {
         &self.display.output
+    }
+
+    /// Names of the buffers a feature of the style needs, which other
+    /// scenes do not allocate: curve points, object records, contours.
+    pub fn feature_buffer_names(&self) -> Vec<String> {
+        let mut v: Vec<&Buffer> = Vec::new();
+        v.extend(&self._curves);
+        v.extend(self.feed.as_ref().map(|f| &f.records));
+        v.extend(self.contours.as_ref().map(|c| &c.buffer));
+        v.iter().map(|b| b.name().to_owned()).collect()
+    }
+
+    /// Whether the G-buffer shader draws contour lines (objects can get
+    /// them by an edit only then).
+    pub fn has_contours(&self) -> bool {
+        self.contours.is_some()
     }
 
     /// Names of every image this renderer allocated.
@@ -615,6 +639,11 @@ impl Renderer {
                         })?,
                 },
             };
+            if f.contours.is_some() && self.contours.is_none() {
+                return Err(GpuError::Unsupported(format!(
+                    "object {k}: this renderer was built without contour lines"
+                )));
+            }
             if !self.supports_shading(f.shading) {
                 return Err(GpuError::Unsupported(format!(
                     "object {k}: no {} pipeline in this renderer",
@@ -629,6 +658,9 @@ impl Renderer {
                 if f.visible != self.visible[k] {
                     feed.set_visible(scene, k, f.visible)?;
                 }
+            }
+            if let Some(c) = &mut self.contours {
+                c.set(k, f.contours)?;
             }
             self.pushes[k] = push;
             self.visible[k] = f.visible;

@@ -50,7 +50,7 @@ impl TransferPlan {
                     let key = (
                         f.transfer,
                         [
-                            g.q as u64,
+                            f.bands().to_bits(),
                             g.f.to_bits(),
                             g.p.to_bits(),
                             f.levels[0].to_bits(),

@@ -18,7 +18,9 @@ use serde_with::skip_serializing_none;
 use super::contrast::Contrast;
 use super::values::{Array, Checked, Count, Finite, FormatError, Name, Named, Obj, Rule};
 use super::{Selector, Style, StyleError};
-use crate::look::{check_range, DirectionSource, EdgeSettings, Look, ObjectStyle, UnsharpSettings, UNIT};
+use crate::look::{
+    check_range, Contours, DirectionSource, EdgeSettings, Look, ObjectStyle, UnsharpSettings, UNIT,
+};
 use crate::math::gradient::{Formula, GradientParams};
 use crate::math::projector::{check_scale, unit_direction};
 use crate::shading::ShadingModel;
@@ -43,6 +45,9 @@ number_rules! {
     Fade => |f| GradientParams::check_fade(f).map_err(|e| e.to_string());
     Power => |p| GradientParams::check_power(p).map_err(|e| e.to_string());
     Scale => |s| check_scale(s).map_err(|e| e.to_string());
+    BandLength => |b| crate::math::metric::check_band_length(b).map_err(|e| e.to_string());
+    ContourWidth => |x| check_range(x, &Contours::WIDTH_PX);
+    ContourStrength => |x| check_range(x, &Contours::STRENGTH);
     /// Levels, colours, gray values.
     Unit => |x| check_range(x, &UNIT);
     NormalThreshold => |x| check_range(x, &EdgeSettings::NORMAL_THRESHOLD);
@@ -195,6 +200,32 @@ pub struct GradientEntry {
     pub p: Option<Checked<Power>>,
     pub levels: Option<Array<Checked<Unit>, 2>>,
     pub formula: Option<Name<Formula>>,
+    /// Metric bands (scene units); a patch gives it or `q`, not both.
+    pub band_length: Option<Checked<BandLength>>,
+    pub contours: Option<Obj<ContoursEntry>>,
+}
+
+/// Lines at band boundaries; an unset key takes [`ContoursEntry::DEFAULT`].
+#[skip_serializing_none]
+#[derive(Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContoursEntry {
+    pub width_px: Option<Checked<ContourWidth>>,
+    pub strength: Option<Checked<ContourStrength>>,
+}
+
+impl ContoursEntry {
+    pub const DEFAULT: Contours = Contours {
+        width_px: 1.0,
+        strength: 0.8,
+    };
+
+    fn contours(&self) -> Contours {
+        Contours {
+            width_px: self.width_px.map_or(Self::DEFAULT.width_px, |x| x.0),
+            strength: self.strength.map_or(Self::DEFAULT.strength, |x| x.0),
+        }
+    }
 }
 
 #[skip_serializing_none]
@@ -368,6 +399,14 @@ impl Patch {
             s.p = g.p.map(|x| x.0);
             s.levels = g.levels.map(Array::values);
             s.formula = g.formula.map(|x| x.0);
+            if g.q.is_some() && g.band_length.is_some() {
+                return Err(FormatError::new(
+                    "gradient.band_length",
+                    "give either q (a number of bands) or band_length (bands of a length), not both",
+                ));
+            }
+            s.band_length = g.band_length.map(|x| x.0);
+            s.contours = g.contours.map(|Obj(c)| c.contours());
         }
         if let Some(t) = self.transfer {
             s.transfer = Some(t.load(base).map_err(|e| e.under("transfer"))?);

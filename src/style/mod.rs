@@ -111,6 +111,8 @@ impl Default for Style {
                 anchor: None,
                 visible: Some(true),
                 shading: Some(ShadingModel::Gradient),
+                band_length: None,
+                contours: None,
             },
             overrides: Vec::new(),
             look: Look::default(),

@@ -7,9 +7,11 @@ use glam::DVec3;
 use super::contrast::{auto_levels, Contrast, PAPER_LEVELS};
 use super::{Selector, Style, StyleError};
 use crate::look::{DirectionSource, FeatureSet, ObjectStyle, Resolved};
-use crate::math::gradient::GradientParams;
+use crate::math::gradient::{Formula, GradientParams};
+use crate::math::metric::{metric_bands, MetricError};
 use crate::math::projector::{extent_along, Projector};
 use crate::scene::{Object, Scene};
+use crate::shading::ShadingModel;
 use crate::transfer::TransferFn;
 
 impl Style {
@@ -103,15 +105,61 @@ impl Style {
             .map_err(|e| err(e.to_string()))?;
         gradient.formula = st.formula.unwrap_or_default();
         let projector = default_projector(scene, obj, st).map_err(|e| err(e.to_string()))?;
+        let shading = st.shading.unwrap_or_default();
+        if let Some(b) = st.band_length {
+            check_metric(scene, obj, st, &gradient, &projector, shading, b).map_err(|e| err(e.to_string()))?;
+        }
+        // Strength 0 draws nothing: such an object needs no contour variant.
+        let contours = st.contours.filter(|c| c.strength > 0.0);
+        if contours.is_some() && gradient.q == 0 && st.band_length.is_none() {
+            return Err(err(
+                "contours are drawn at band boundaries: they need q > 0 or band_length".into(),
+            ));
+        }
         Ok(FeatureSet {
             projector,
             gradient,
             levels: st.levels.unwrap_or([0.0, 1.0]),
             transfer,
             visible: st.visible.unwrap_or(true),
-            shading: st.shading.unwrap_or_default(),
+            shading,
+            band_length: st.band_length,
+            contours,
         })
     }
+}
+
+/// Metric bands are equally long only where ω's input is the projected
+/// coordinate itself, and only where f32 can place their edges.
+fn check_metric(
+    scene: &Scene,
+    obj: &Object,
+    st: &ObjectStyle,
+    gradient: &GradientParams,
+    projector: &Projector,
+    shading: ShadingModel,
+    band_length: f64,
+) -> Result<f64, MetricError> {
+    if gradient.p != 1.0 {
+        return Err(MetricError::Needs(format!("p = 1 (got p = {})", gradient.p)));
+    }
+    if gradient.formula != Formula::Canonical {
+        return Err(MetricError::Needs("the canonical formula".into()));
+    }
+    if !matches!(st.transfer, None | Some(TransferFn::None)) {
+        return Err(MetricError::Needs("transfer \"none\"".into()));
+    }
+    if shading != ShadingModel::Gradient {
+        return Err(MetricError::Needs(format!(
+            "shading \"gradient\" (got \"{}\")",
+            shading.name()
+        )));
+    }
+    // The renderer's default origin is the scene centre (src/render/settings.rs).
+    let c = scene.centre;
+    let corner = (obj.aabb.min - c).abs().max((obj.aabb.max - c).abs()).length();
+    let reach = corner.max((projector.anchor - c).length());
+    metric_bands(band_length, projector.scale * projector.extent, reach)
 }
 
 /// The initial projector (paper §3): anchor at the box centre, direction from

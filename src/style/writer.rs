@@ -8,7 +8,7 @@ use serde::Serialize;
 use serde_json::ser::Formatter;
 
 use super::format::{
-    Curve, DefaultsEntry, Direction, DisplayEntry, EdgesEntry, EnhanceEntry, GradientEntry, ObjectEntry, Patch,
+    ContoursEntry, Curve, DefaultsEntry, Direction, DisplayEntry, EdgesEntry, EnhanceEntry, GradientEntry, ObjectEntry, Patch,
     ProjectorEntry, StyleFile, Texels, TransferEntry, TransferTable, UnsharpEntry,
 };
 use super::values::{Array, Checked, Count, Finite, Name, Obj};
@@ -73,14 +73,27 @@ impl Style {
 
 impl From<&ObjectStyle> for Patch {
     fn from(s: &ObjectStyle) -> Self {
-        let gradient = (s.q.is_some() || s.f.is_some() || s.p.is_some() || s.levels.is_some() || s.formula.is_some())
-            .then(|| {
+        let gradient = (s.q.is_some()
+            || s.f.is_some()
+            || s.p.is_some()
+            || s.levels.is_some()
+            || s.formula.is_some()
+            || s.band_length.is_some()
+            || s.contours.is_some())
+        .then(|| {
                 Obj(GradientEntry {
                     q: s.q.map(Checked::of),
                     f: s.f.map(Checked::of),
                     p: s.p.map(Checked::of),
                     levels: s.levels.map(|l| Array::of(l, Checked::of)),
                     formula: s.formula.map(Name),
+                    band_length: s.band_length.map(Checked::of),
+                    contours: s.contours.map(|c| {
+                        Obj(ContoursEntry {
+                            width_px: Some(Checked::of(c.width_px)),
+                            strength: Some(Checked::of(c.strength)),
+                        })
+                    }),
                 })
             });
         let projector = (s.direction.is_some() || s.symmetric.is_some() || s.scale.is_some() || s.anchor.is_some())
