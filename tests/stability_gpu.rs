@@ -51,6 +51,40 @@ fn shader_omega_passes_the_grid() {
     );
 }
 
+/// Metric bands: the shader's ω at real band counts (partial last bands,
+/// fewer than one band, up to the largest accepted), every fade.
+#[test]
+fn shader_omega_passes_the_metric_grid() {
+    use projtex::math::stability::{check_metric, metric_grid_inputs, GRID_F, METRIC_GRID_Q};
+    let instance = Instance::new(true).unwrap();
+    let log = instance.log.clone();
+    let device = Device::new(instance, None).unwrap();
+    let probe = OmegaProbe::new(&device).unwrap();
+    let mut total = GridReport::default();
+    let mut failures = Vec::new();
+    for &q in &METRIC_GRID_Q {
+        for &f in &GRID_F {
+            let (q32, f32_) = (q as f32, f as f32);
+            let inputs: Vec<f32> = metric_grid_inputs(q32 as f64, 4_000, if q > 255.0 { 64 } else { 1 })
+                .into_iter()
+                .filter(|x| !x.is_subnormal())
+                .collect();
+            let packed: Vec<[f32; 4]> = inputs.iter().map(|&i| [i, q32, f32_, 1.0]).collect();
+            let out = probe.evaluate(&packed, Formula::Canonical).unwrap();
+            let r = check_metric(q32 as f64, f32_ as f64, &inputs, &out);
+            if !r.passes() {
+                failures.push(format!("q = {q}, f = {f}: {r:?}"));
+            }
+            total.add(&r);
+        }
+    }
+    eprintln!("metric GPU grid on {}: {total:?}", device.name);
+    drop(probe);
+    drop(device);
+    assert_eq!((log.errors(), log.warnings()), (0, 0), "{:?}", log.messages());
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
 #[test]
 fn shader_listing_shows_its_documented_faults() {
     let instance = Instance::new(true).unwrap();

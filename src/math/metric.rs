@@ -98,6 +98,72 @@ pub fn metric_bands(band_length: f64, width: f64, reach: f64) -> Result<f64, Met
     Ok(bands)
 }
 
+/// One case of the projection grid: an object of `span` units whose
+/// centre lies `offset` from the GPU's origin, cut into `bands` bands.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ProjectionCase {
+    pub span: f64,
+    pub offset: f64,
+    pub bands: f64,
+    /// [`band_error`] for the case.
+    pub bound: f64,
+    /// Largest |x_f32 − x_f64| over the samples, in bands.
+    pub measured: f64,
+    /// Whether [`metric_bands`] accepts the case.
+    pub accepted: bool,
+}
+
+pub const PROJECTION_SPANS: [f64; 5] = [1e-3, 1.0, 1e2, 1e4, 1e5];
+pub const PROJECTION_OFFSETS: [f64; 3] = [0.0, 10.0, 1e3];
+pub const PROJECTION_BANDS: [f64; 4] = [1.5, 100.5, 10_000.5, 65_000.5];
+
+/// The band coordinate x = p·q of points on objects of every span in
+/// [`PROJECTION_SPANS`], at every offset (in spans) in
+/// [`PROJECTION_OFFSETS`] from the origin, cut into every count of
+/// [`PROJECTION_BANDS`]: in f64 (the reference) and as the GPU computes
+/// it, the matrix and the position relative to the origin rounded to f32
+/// and multiplied in f32.
+pub fn projection_grid(samples: usize) -> Vec<ProjectionCase> {
+    use super::projector::Projector;
+    use glam::{DVec3, Vec4Swizzles};
+    let d = DVec3::new(1.0, 0.3, -0.2).normalize();
+    let side = DVec3::new(0.3, -1.0, 0.1).cross(d).normalize();
+    let mut cases = Vec::new();
+    for &span in &PROJECTION_SPANS {
+        for &ratio in &PROJECTION_OFFSETS {
+            let offset = ratio * span;
+            let centre = DVec3::new(1.0, 0.5, 0.25).normalize() * offset;
+            let pr = Projector::new(centre, d, 1.0, span).expect("a valid projector");
+            let m = pr.matrix(DVec3::ZERO).as_mat4();
+            for &bands in &PROJECTION_BANDS {
+                let band_length = span / bands;
+                let mut measured: f64 = 0.0;
+                let mut reach: f64 = 0.0;
+                for k in 0..samples {
+                    let t = k as f64 / (samples - 1) as f64;
+                    let wobble = ((k as f64) * 0.618).fract() - 0.5;
+                    let v = centre + d * (t - 0.5) * span + side * wobble * 0.3 * span;
+                    let x64 = pr.project(v).x * bands;
+                    let x32 = (m * v.as_vec3().extend(1.0)).xyz().x * bands as f32;
+                    measured = measured.max((x32 as f64 - x64).abs());
+                    reach = reach.max(v.length());
+                }
+                // src/style/resolve.rs takes the farthest box corner, at
+                // least as far as the farthest point taken here.
+                cases.push(ProjectionCase {
+                    span,
+                    offset,
+                    bands,
+                    bound: band_error(reach, span, band_length),
+                    measured,
+                    accepted: metric_bands(band_length, span, reach).is_ok(),
+                });
+            }
+        }
+    }
+    cases
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

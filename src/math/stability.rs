@@ -4,7 +4,7 @@
 //! non-decreasing, within 1/255 of the f64 reference away from band edges,
 //! within one band next to them). Shared by the tests and the benchmark.
 
-use super::gradient::{band_edge_distance, omega_f64, Formula, GradientParams};
+use super::gradient::{band_edge_distance, band_edge_distance_real, omega_f64, omega_real_f64, Formula, GradientParams};
 
 pub const GRID_Q: [u32; 7] = [0, 1, 2, 3, 7, 255, 65_535];
 pub const GRID_F: [f64; 6] = [0.0, 1e-7, 0.5, 0.66, 1.0 - 1e-7, 1.0];
@@ -112,11 +112,72 @@ impl GridReport {
 
 /// Checks outputs `out[k]` of ω at sorted `inputs[k]` for parameters `g`.
 pub fn check(g: &GradientParams, inputs: &[f32], out: &[f32]) -> GridReport {
+    check_against(
+        g.q as f64,
+        |i| omega_f64(i, g),
+        |i| band_edge_distance(i, g),
+        inputs,
+        out,
+    )
+}
+
+/// Real band counts of metric bands (`"band_length"`): fewer than one
+/// band, whole counts, partial last bands, up to the largest count
+/// accepted. With p = 1 a count is all that differs between band lengths
+/// and object sizes; the f32 projection that produces ω's input is checked
+/// by `metric::projection_grid`.
+pub const METRIC_GRID_Q: [f64; 8] = [1e-9, 0.3, 1.0, 2.5, 10.5, 255.7, 4096.3, 65_534.9];
+
+/// [`grid_inputs`] for a real band count (p = 1): the dense grid and every
+/// band edge k/q with its neighbours (every `edge_stride`-th), and the end
+/// of the partial last band, 1.
+pub fn metric_grid_inputs(q: f64, dense: usize, edge_stride: u32) -> Vec<f32> {
+    let mut v: Vec<f32> = (0..=dense)
+        .map(|k| (-0.1 + 1.2 * k as f64 / dense as f64) as f32)
+        .collect();
+    v.extend([0.0, 1.0, f32::MIN_POSITIVE, 1.0f32.next_down()]);
+    let last = q.floor() as u64;
+    let mut k = 0u64;
+    while k <= last {
+        let e = (k as f64 / q) as f32;
+        v.extend([e.next_down(), e, e.next_up()]);
+        k += if k + edge_stride as u64 > last && k != last {
+            last - k
+        } else {
+            edge_stride.max(1) as u64
+        };
+    }
+    v.retain(|x| x.is_finite());
+    v.sort_by(f32::total_cmp);
+    v.dedup();
+    v
+}
+
+/// Checks outputs of ω for a real band count `q`, fade `f` and p = 1
+/// against [`omega_real_f64`].
+pub fn check_metric(q: f64, f: f64, inputs: &[f32], out: &[f32]) -> GridReport {
+    check_against(
+        q,
+        |i| omega_real_f64(i, q, f, 1.0),
+        |i| band_edge_distance_real(i, q, 1.0),
+        inputs,
+        out,
+    )
+}
+
+fn check_against(
+    q: f64,
+    reference: impl Fn(f64) -> f64,
+    edge_distance: impl Fn(f64) -> f64,
+    inputs: &[f32],
+    out: &[f32],
+) -> GridReport {
     let mut r = GridReport {
         evaluated: out.len(),
         ..Default::default()
     };
-    let band = if g.q == 0 { 1.0 } else { 1.0 / g.q as f64 };
+    // Fewer than one band: a band is still at most the whole range.
+    let band = if q <= 0.0 { 1.0 } else { (1.0 / q).min(1.0) };
     let mut prev = f32::NEG_INFINITY;
     for (&i, &o) in inputs.iter().zip(out) {
         if !o.is_finite() {
@@ -130,8 +191,8 @@ pub fn check(g: &GradientParams, inputs: &[f32], out: &[f32]) -> GridReport {
             r.decreasing += 1;
         }
         prev = o;
-        let err = (o as f64 - omega_f64(i as f64, g)).abs();
-        if band_edge_distance(i as f64, g) < EDGE_ZONE {
+        let err = (o as f64 - reference(i as f64)).abs();
+        if edge_distance(i as f64) < EDGE_ZONE {
             r.near_edges += 1;
             if err > 1.0 / 255.0 {
                 r.near_edges_off += 1;

@@ -192,3 +192,86 @@ pub fn default_projector(
     let extent = extent_along(scene.object_points(obj), anchor, d);
     Projector::new(anchor, d, st.scale.unwrap_or(1.0), extent)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::default_scene::default_scene;
+    use serde_json::{json, Value};
+    use std::path::Path;
+
+    fn style(v: Value) -> Result<Style, StyleError> {
+        Style::from_value(&v, "bands.json", Path::new("."))
+    }
+
+    #[test]
+    fn band_length_counts_real_bands_and_follows_the_scale() {
+        let scene = default_scene();
+        let s = style(json!({"defaults": {"gradient": {"q": 4}},
+            "objects": [{"index": 0, "gradient": {"band_length": 10}},
+                        {"index": 1, "gradient": {"band_length": 10}, "projector": {"scale": 2.5}}]}))
+        .unwrap();
+        let r = s.resolve(&scene).unwrap();
+        let (a, b) = (&r.features[0], &r.features[1]);
+        // The later layer's band_length replaces the defaults' q.
+        assert_eq!(a.gradient.q, 0);
+        assert_eq!(a.bands(), a.projector.extent / 10.0);
+        assert_eq!(b.bands(), 2.5 * b.projector.extent / 10.0);
+        assert_eq!(r.features[2].bands(), 4.0);
+        // An edit of the scale keeps each band 10 units long.
+        let mut edited = b.clone();
+        edited.projector.scale = 4.0;
+        assert_eq!(edited.bands(), 4.0 * b.projector.extent / 10.0);
+        // And a later q replaces a band_length.
+        let s = style(json!({"defaults": {"gradient": {"band_length": 10}},
+            "objects": [{"index": 0, "gradient": {"q": 3}}]}))
+        .unwrap();
+        let r = s.resolve(&scene).unwrap();
+        assert_eq!((r.features[0].bands(), r.features[0].band_length), (3.0, None));
+        assert_eq!(r.features[1].band_length, Some(10.0));
+    }
+
+    #[test]
+    fn band_length_errors_name_the_key_and_a_way_out() {
+        let scene = default_scene();
+        let e = style(json!({"defaults": {"gradient": {"q": 4, "band_length": 10}}})).unwrap_err();
+        assert_eq!(e.path, "defaults.gradient.band_length");
+        assert!(e.message.contains("not both"), "{e}");
+        let e = style(json!({"defaults": {"gradient": {"band_length": -1}}})).unwrap_err();
+        assert_eq!(e.path, "defaults.gradient.band_length");
+        let e = style(json!({"defaults": {"gradient": {"band_length": 10, "p": 2}}}))
+            .unwrap()
+            .resolve(&scene)
+            .unwrap_err();
+        assert!(e.message.contains("p = 1"), "{e}");
+        let e = style(json!({"defaults": {"gradient": {"band_length": 10}, "shading": "phong"}}))
+            .unwrap()
+            .resolve(&scene)
+            .unwrap_err();
+        assert!(e.message.contains("shading"), "{e}");
+        // 390 mm of base plate in 1 µm bands: far too many to draw.
+        let e = style(json!({"defaults": {"gradient": {"band_length": 0.001}}}))
+            .unwrap()
+            .resolve(&scene)
+            .unwrap_err();
+        assert!(e.message.contains("use a band length of at least"), "{e}");
+        assert!(e.path.starts_with("object 0"), "{e}");
+        let e = style(json!({"defaults": {"gradient": {"contours": {"width_px": 1}}}}))
+            .unwrap()
+            .resolve(&scene)
+            .unwrap_err();
+        assert!(e.message.contains("need q > 0 or band_length"), "{e}");
+        let e = style(json!({"defaults": {"gradient": {"q": 3, "contours": {"width_px": 40}}}})).unwrap_err();
+        assert_eq!(e.path, "defaults.gradient.contours.width_px");
+    }
+
+    #[test]
+    fn bands_and_contours_write_back() {
+        let s = style(json!({"defaults": {"gradient": {"band_length": 0.5,
+            "contours": {"width_px": 1.5, "strength": 0.6}}}}))
+        .unwrap();
+        let text = s.to_json_text();
+        let back = Style::from_value(&serde_json::from_str(&text).unwrap(), "bands.json", Path::new(".")).unwrap();
+        assert_eq!(back.defaults, s.defaults, "{text}");
+    }
+}
