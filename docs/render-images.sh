@@ -28,3 +28,7 @@ done
 for s in select manipulate gradient; do
   $p render --script "docs/scripts/$s.json" --out "docs/interaction/$s.png"
 done
+
+# docs/beyond/bands.md: metric bands, contour lines and the legend on the engine.
+$p render "$engine" --style docs/beyond/bands-engine.json --legend --legend-unit mm --out docs/beyond/bands-engine.png
+$p render "$engine" --style docs/beyond/bands-plain.json --out docs/beyond/bands-plain.png

@@ -30,6 +30,18 @@ pub struct SceneUnit(pub f64);
 impl SceneUnit {
     pub const METRE: Self = Self(1.0);
     pub const MILLIMETRE: Self = Self(1e-3);
+
+    /// `m`, `cm`, `mm` or `um`: many glTF files are modelled in
+    /// millimetres although the format says metres.
+    pub fn parse(s: &str) -> Result<Self, String> {
+        match s {
+            "m" => Ok(Self::METRE),
+            "cm" => Ok(Self(1e-2)),
+            "mm" => Ok(Self::MILLIMETRE),
+            "um" => Ok(Self(1e-6)),
+            _ => Err(format!("unknown unit {s:?}: expected m, cm, mm or um")),
+        }
+    }
 }
 
 /// What a legend drew.
@@ -74,7 +86,12 @@ pub fn length_label(metres: f64) -> String {
 /// common first (ties: the shorter first).
 pub fn band_lengths(resolved: &Resolved) -> Vec<f64> {
     let mut counts: Vec<(f64, usize)> = Vec::new();
-    for b in resolved.features.iter().filter(|f| f.visible).filter_map(|f| f.band_length) {
+    for b in resolved
+        .features
+        .iter()
+        .filter(|f| f.visible)
+        .filter_map(|f| f.band_length)
+    {
         match counts.iter_mut().find(|(x, _)| *x == b) {
             Some((_, n)) => *n += 1,
             None => counts.push((b, 1)),
@@ -121,7 +138,14 @@ pub fn draw(image: &mut image::RgbaImage, resolved: &Resolved, unit: SceneUnit) 
         // light ones show on white.
         for b in 0..BAR_BANDS {
             let shade = if b % 2 == 0 { 30 } else { 235 };
-            fill(image, bx + b * BAND_PX, bar_y, BAND_PX, BAR_H, [shade, shade, shade, 255]);
+            fill(
+                image,
+                bx + b * BAND_PX,
+                bar_y,
+                BAND_PX,
+                BAR_H,
+                [shade, shade, shade, 255],
+            );
         }
         frame(image, bx, bar_y, bar_w, BAR_H, [30, 30, 30, 255]);
         let text_y = y + (row_h - GLYPH_H * SCALE) / 2;
@@ -156,7 +180,14 @@ fn text(image: &mut image::RgbaImage, x: u32, y: u32, s: &str) {
         for (r, bits) in rows.iter().enumerate() {
             for c in 0..GLYPH_W {
                 if bits & (1 << (GLYPH_W - 1 - c)) != 0 {
-                    fill(image, gx + c * SCALE, y + r as u32 * SCALE, SCALE, SCALE, [0, 0, 0, 255]);
+                    fill(
+                        image,
+                        gx + c * SCALE,
+                        y + r as u32 * SCALE,
+                        SCALE,
+                        SCALE,
+                        [0, 0, 0, 255],
+                    );
                 }
             }
         }

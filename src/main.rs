@@ -94,6 +94,10 @@ struct RenderArgs {
     /// the built-in assembly in millimetres).
     #[arg(long)]
     legend: bool,
+    /// What one scene unit is for the legend's labels: m, cm, mm or um
+    /// [default: m for glTF files, mm for the built-in assembly].
+    #[arg(long, value_parser = projtex::legend::SceneUnit::parse)]
+    legend_unit: Option<projtex::legend::SceneUnit>,
     /// Run with the Vulkan validation layer (and synchronization validation)
     /// and count its errors and warnings.
     #[arg(long)]
@@ -265,10 +269,10 @@ fn run() -> Result<ExitCode> {
                 None => app::render(&job)?,
             };
             if a.legend {
-                let unit = match a.scene {
+                let unit = a.legend_unit.unwrap_or(match a.scene {
                     Some(_) => projtex::legend::SceneUnit::METRE,
                     None => projtex::legend::SceneUnit::MILLIMETRE,
-                };
+                });
                 projtex::legend::draw(&mut report.image, &report.resolved, unit).map_err(anyhow::Error::msg)?;
             }
             projtex::output::write_png(&a.out, &report.image).map_err(anyhow::Error::msg)?;

@@ -152,7 +152,11 @@ fn contour_lines_have_the_requested_width_at_two_tilts() {
         // pixels rather than every pixel, so one row's sum depends on where
         // the line falls between pixel centres (measured ±6% at 30°); the
         // mean over rows is still exact.
-        let tol = if turn == 0.0 { 0.03 * expect + 0.03 } else { 0.1 * expect };
+        let tol = if turn == 0.0 {
+            0.03 * expect + 0.03
+        } else {
+            0.1 * expect
+        };
         assert!(
             (lo - expect).abs() <= tol && (hi - expect).abs() <= tol,
             "tilt {tilt}°, width {width}: crossings measure {lo}..{hi}, expected {expect} ± {tol}"
@@ -183,10 +187,7 @@ fn metric_bands_match_the_reference() {
 /// listed and the images are the same.
 #[test]
 fn contours_cost_nothing_when_unused() {
-    let plain = render(
-        plane(20.0),
-        json!({"defaults": {"gradient": {"band_length": 0.2}}}),
-    );
+    let plain = render(plane(20.0), json!({"defaults": {"gradient": {"band_length": 0.2}}}));
     let lines = render(plane(20.0), contour_style(20.0, 1.0, 0.0));
     assert!(plain.buffers.is_empty(), "{:?}", plain.buffers);
     assert_eq!(lines.buffers, ["contour parameters"]);
@@ -202,10 +203,7 @@ fn contours_cost_nothing_when_unused() {
 /// The legend changes the lower left corner and nothing else.
 #[test]
 fn legend_draws_in_the_corner_only() {
-    let r = render(
-        plane(20.0),
-        json!({"defaults": {"gradient": {"band_length": 0.01}}}),
-    );
+    let r = render(plane(20.0), json!({"defaults": {"gradient": {"band_length": 0.01}}}));
     let mut with = r.image.clone();
     let legend = projtex::legend::draw(&mut with, &r.resolved, projtex::legend::SceneUnit::METRE).unwrap();
     assert_eq!(legend.labels, ["5 x 10 mm"]);

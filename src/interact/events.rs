@@ -90,8 +90,9 @@ pub enum Event {
 pub enum Step {
     /// Applies a patch to every selected object (one undo step): gradient
     /// q, f, p, levels, formula; transfer function; projector; visibility.
+    /// Boxed: a patch is far larger than every other step or event.
     Set {
-        patch: ObjectStyle,
+        patch: Box<ObjectStyle>,
     },
     /// Replaces the selection; objects are named by id or by node name.
     Select {

@@ -541,10 +541,9 @@ impl Session {
         }
         // A shading model without a pipeline in this renderer needs a new
         // renderer (its pipeline, and maybe normals or a colour target).
-        if features
-            .iter()
-            .any(|f| !self.renderer.supports_shading(f.shading) || (f.contours.is_some() && !self.renderer.has_contours()))
-        {
+        if features.iter().any(|f| {
+            !self.renderer.supports_shading(f.shading) || (f.contours.is_some() && !self.renderer.has_contours())
+        }) {
             for (&k, st) in objects.iter().zip(styles) {
                 self.per_object[k] = st.clone();
             }

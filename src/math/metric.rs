@@ -78,12 +78,14 @@ pub fn check_band_length(b: f64) -> Result<f64, MetricError> {
 pub fn metric_bands(band_length: f64, width: f64, reach: f64) -> Result<f64, MetricError> {
     let length = check_band_length(band_length)?;
     let bands = width / length;
+    // The shortest length both limits accept (the error bound goes as 1/length).
+    let min = (width / MAX_BANDS as f64).max(band_error(reach, width, 1.0) / MAX_BAND_ERROR);
     if !(bands.is_finite() && bands <= MAX_BANDS as f64) {
         return Err(MetricError::TooMany {
             length,
             bands,
             width,
-            min: width / MAX_BANDS as f64,
+            min,
         });
     }
     let error = band_error(reach, width, length);
@@ -92,7 +94,7 @@ pub fn metric_bands(band_length: f64, width: f64, reach: f64) -> Result<f64, Met
             length,
             reach,
             error,
-            min: length * error / MAX_BAND_ERROR,
+            min,
         });
     }
     Ok(bands)

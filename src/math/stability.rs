@@ -4,7 +4,9 @@
 //! non-decreasing, within 1/255 of the f64 reference away from band edges,
 //! within one band next to them). Shared by the tests and the benchmark.
 
-use super::gradient::{band_edge_distance, band_edge_distance_real, omega_f64, omega_real_f64, Formula, GradientParams};
+use super::gradient::{
+    band_edge_distance, band_edge_distance_real, omega_f64, omega_real_f64, Formula, GradientParams,
+};
 
 pub const GRID_Q: [u32; 7] = [0, 1, 2, 3, 7, 255, 65_535];
 pub const GRID_F: [f64; 6] = [0.0, 1e-7, 0.5, 0.66, 1.0 - 1e-7, 1.0];

@@ -50,7 +50,8 @@ impl ContourBuffer {
     /// frame in flight reads it.
     pub fn set(&mut self, k: usize, c: Option<Contours>) -> Result<(), GpuError> {
         let record = contour_record(c);
-        self.buffer.write(k * size_of::<[f32; 2]>(), bytemuck::cast_slice(&record))
+        self.buffer
+            .write(k * size_of::<[f32; 2]>(), bytemuck::cast_slice(&record))
     }
 }
 

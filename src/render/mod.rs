@@ -1,8 +1,8 @@
 //! The frame of the paper's Algorithm 1: G-buffer pass, enhancement pass,
 //! display pass, each in its own file, tied together by `renderer.rs`.
 
-pub mod display_pass;
 pub mod contours;
+pub mod display_pass;
 pub mod enhance_fused;
 pub mod enhance_pass;
 pub mod gbuffer_pass;

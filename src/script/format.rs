@@ -402,7 +402,7 @@ pub fn event(v: Value, base: &Path) -> Result<Action, FormatError> {
                 ));
             }
             let patch = parse::<Patch>(&body)?.into_object_style(base)?;
-            step(Step::Set { patch })
+            step(Step::Set { patch: Box::new(patch) })
         }
         "select" => {
             let s: Select = parse(&body)?;

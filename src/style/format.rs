@@ -18,9 +18,7 @@ use serde_with::skip_serializing_none;
 use super::contrast::Contrast;
 use super::values::{Array, Checked, Count, Finite, FormatError, Name, Named, Obj, Rule};
 use super::{Selector, Style, StyleError};
-use crate::look::{
-    check_range, Contours, DirectionSource, EdgeSettings, Look, ObjectStyle, UnsharpSettings, UNIT,
-};
+use crate::look::{check_range, Contours, DirectionSource, EdgeSettings, Look, ObjectStyle, UnsharpSettings, UNIT};
 use crate::math::gradient::{Formula, GradientParams};
 use crate::math::projector::{check_scale, unit_direction};
 use crate::shading::ShadingModel;

@@ -8,8 +8,8 @@ use serde::Serialize;
 use serde_json::ser::Formatter;
 
 use super::format::{
-    ContoursEntry, Curve, DefaultsEntry, Direction, DisplayEntry, EdgesEntry, EnhanceEntry, GradientEntry, ObjectEntry, Patch,
-    ProjectorEntry, StyleFile, Texels, TransferEntry, TransferTable, UnsharpEntry,
+    ContoursEntry, Curve, DefaultsEntry, Direction, DisplayEntry, EdgesEntry, EnhanceEntry, GradientEntry, ObjectEntry,
+    Patch, ProjectorEntry, StyleFile, Texels, TransferEntry, TransferTable, UnsharpEntry,
 };
 use super::values::{Array, Checked, Count, Finite, Name, Obj};
 use super::{Selector, Style};
@@ -81,21 +81,21 @@ impl From<&ObjectStyle> for Patch {
             || s.band_length.is_some()
             || s.contours.is_some())
         .then(|| {
-                Obj(GradientEntry {
-                    q: s.q.map(Checked::of),
-                    f: s.f.map(Checked::of),
-                    p: s.p.map(Checked::of),
-                    levels: s.levels.map(|l| Array::of(l, Checked::of)),
-                    formula: s.formula.map(Name),
-                    band_length: s.band_length.map(Checked::of),
-                    contours: s.contours.map(|c| {
-                        Obj(ContoursEntry {
-                            width_px: Some(Checked::of(c.width_px)),
-                            strength: Some(Checked::of(c.strength)),
-                        })
-                    }),
-                })
-            });
+            Obj(GradientEntry {
+                q: s.q.map(Checked::of),
+                f: s.f.map(Checked::of),
+                p: s.p.map(Checked::of),
+                levels: s.levels.map(|l| Array::of(l, Checked::of)),
+                formula: s.formula.map(Name),
+                band_length: s.band_length.map(Checked::of),
+                contours: s.contours.map(|c| {
+                    Obj(ContoursEntry {
+                        width_px: Some(Checked::of(c.width_px)),
+                        strength: Some(Checked::of(c.strength)),
+                    })
+                }),
+            })
+        });
         let projector = (s.direction.is_some() || s.symmetric.is_some() || s.scale.is_some() || s.anchor.is_some())
             .then(|| {
                 Obj(ProjectorEntry {

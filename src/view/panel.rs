@@ -294,7 +294,7 @@ fn selected(ui: &mut Ui, session: &Session, st: &mut PanelState, out: &mut Vec<A
     }
     projector(ui, st, f, styled, &mut patch);
     if patch != ObjectStyle::default() {
-        step(out, Step::Set { patch });
+        step(out, Step::Set { patch: Box::new(patch) });
     }
 }
 
