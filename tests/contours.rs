@@ -225,3 +225,66 @@ fn legend_draws_in_the_corner_only() {
     let e = projtex::legend::draw(&mut img, &q.resolved, projtex::legend::SceneUnit::METRE).unwrap_err();
     assert!(e.contains("band_length"), "{e}");
 }
+
+/// In a session (the window's model): a scale edit keeps the bands metric,
+/// an edit that adds contours gets them (a new renderer with the variant),
+/// and a band length the f32 path cannot draw is refused, changing nothing.
+#[test]
+fn session_edits_keep_bands_metric() {
+    use projtex::interact::Session;
+    use projtex::look::{Contours, ObjectStyle};
+    let style = Style::from_value(
+        &json!({"defaults": {"gradient": {"band_length": 0.2, "levels": [1.0, 1.0]}}}),
+        "bands.json",
+        std::path::Path::new("."),
+    )
+    .unwrap();
+    let job = RenderJob {
+        validate: true,
+        camera: Some(camera()),
+        ..RenderJob::new([200, 100])
+    };
+    let mut s = Session::new(plane(20.0), style, &job).unwrap();
+    let before = s.resolved().features[0].bands();
+    assert!(!s.renderer().has_contours());
+    s.set_objects(
+        &[1],
+        &ObjectStyle {
+            scale: Some(3.0),
+            ..ObjectStyle::default()
+        },
+    )
+    .unwrap();
+    let f = &s.resolved().features[0];
+    assert!((f.bands() - 3.0 * before).abs() < 1e-9, "{} vs {before}", f.bands());
+    assert!((f.projector.scale * f.projector.extent / f.bands() - 0.2).abs() < 1e-12);
+    let plain = s.screenshot().unwrap();
+    let lines = Contours {
+        width_px: 2.0,
+        strength: 1.0,
+    };
+    s.set_objects(
+        &[1],
+        &ObjectStyle {
+            contours: Some(lines),
+            ..ObjectStyle::default()
+        },
+    )
+    .unwrap();
+    assert!(s.renderer().has_contours());
+    assert_ne!(s.screenshot().unwrap(), plain, "the lines are drawn");
+    let e = s
+        .set_objects(
+            &[1],
+            &ObjectStyle {
+                band_length: Some(1e-9),
+                ..ObjectStyle::default()
+            },
+        )
+        .unwrap_err();
+    assert!(format!("{e:#}").contains("use a band length of at least"), "{e:#}");
+    assert_eq!(s.resolved().features[0].band_length, Some(0.2));
+    let report = s.finish(1, 0, false).unwrap();
+    assert_validation_clean(&report);
+    assert_eq!(report.buffers, ["contour parameters"]);
+}

@@ -103,8 +103,9 @@ fn canonical_f64(i: f64, g: &GradientParams) -> f64 {
 /// The canonical ω for a real band count `q` (metric bands, whose count is
 /// a length divided by the band length, `docs/beyond/bands.md`). With `q`
 /// not whole the last band is partial: at i = 1, x = q lies inside band
-/// ⌊q⌋, so ω(1) = (⌊q⌋ + ramp(q − ⌊q⌋)) / q, which is below 1 and still
-/// the end of a non-decreasing function; for a whole `q` it is 1 as before.
+/// ⌊q⌋, so ω(1) = (⌊q⌋ + ramp(q − ⌊q⌋)) / q: 1 for f = 0, below 1 for f > 0,
+/// still the end of a non-decreasing function; for a whole `q` it is 1 as
+/// before.
 pub fn omega_real_f64(i: f64, q: f64, f: f64, p: f64) -> f64 {
     let c = if i.is_nan() { 0.0 } else { i.clamp(0.0, 1.0) };
     let ip = if c <= 0.0 { 0.0 } else { c.powf(p) };
