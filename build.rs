@@ -36,6 +36,7 @@ const PROGRAMS: &[(&str, &str, &[&str])] = &[
             "COLOR",
             "INDIRECT",
             "TEXTURE",
+            "CONTOURS",
         ],
     ),
     ("enhance_blur.comp", "blur", &["FROM_DEPTH", "MSAA"]),

@@ -50,3 +50,7 @@ car="$models/ToyCar/ToyCar.gltf"
 $p render "$car" --out docs/beyond/segment-toycar-before.png --width 800 --height 600
 $p render "$car" --segment components --out docs/beyond/segment-toycar-components.png --width 800 --height 600
 $p render "$car" --segment angle=30 --out docs/beyond/segment-toycar-angle30.png --width 800 --height 600
+
+# docs/beyond/bands.md: metric bands, contour lines and the legend on the engine.
+$p render "$engine" --style docs/beyond/bands-engine.json --legend --legend-unit mm --out docs/beyond/bands-engine.png
+$p render "$engine" --style docs/beyond/bands-plain.json --out docs/beyond/bands-plain.png

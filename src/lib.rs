@@ -11,6 +11,7 @@ pub mod color_ramp;
 pub mod confine;
 pub mod gpu;
 pub mod interact;
+pub mod legend;
 pub mod look;
 pub mod math;
 pub mod output;

@@ -102,6 +102,15 @@ struct RenderArgs {
     /// Print one JSON object with counts, passes and validation on stdout.
     #[arg(long)]
     json: bool,
+    /// Draw a scale legend in the lower left corner: a bar of 5 bands per
+    /// band length of the metric objects, labelled (glTF files in metres,
+    /// the built-in assembly in millimetres).
+    #[arg(long)]
+    legend: bool,
+    /// What one scene unit is for the legend's labels: m, cm, mm or um
+    /// [default: m for glTF files, mm for the built-in assembly].
+    #[arg(long, value_parser = projtex::legend::SceneUnit::parse)]
+    legend_unit: Option<projtex::legend::SceneUnit>,
     /// Run with the Vulkan validation layer (and synchronization validation)
     /// and count its errors and warnings.
     #[arg(long)]
@@ -275,7 +284,7 @@ fn run() -> Result<ExitCode> {
                 segment: a.segment.segment,
                 ..RenderJob::default()
             };
-            let report = match &script {
+            let mut report = match &script {
                 Some(s) => {
                     let (report, written) = projtex::script::render(&job, s, &a.out)?;
                     for p in written.screenshots.iter().chain(&written.styles) {
@@ -285,6 +294,13 @@ fn run() -> Result<ExitCode> {
                 }
                 None => app::render(&job)?,
             };
+            if a.legend {
+                let unit = a.legend_unit.unwrap_or(match a.scene {
+                    Some(_) => projtex::legend::SceneUnit::METRE,
+                    None => projtex::legend::SceneUnit::MILLIMETRE,
+                });
+                projtex::legend::draw(&mut report.image, &report.resolved, unit).map_err(anyhow::Error::msg)?;
+            }
             projtex::output::write_png(&a.out, &report.image).map_err(anyhow::Error::msg)?;
             let (errors, warnings) = report.validation_counts();
             if a.json {

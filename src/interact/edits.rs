@@ -283,6 +283,8 @@ mod tests {
             visible: true,
             shading: Default::default(),
             texture: None,
+            band_length: None,
+            contours: None,
         };
         let r = Resolved {
             features: vec![f(2), f(0), f(2)],

@@ -11,6 +11,7 @@ pub mod fast_hash;
 pub mod frames;
 pub mod gradient;
 pub mod hull;
+pub mod metric;
 pub mod obb_exact;
 pub mod obb_search;
 pub mod projector;

@@ -55,6 +55,8 @@ pub struct GBufferFeatures<'a> {
     pub records: Option<&'a Buffer>,
     /// Projected textures, where some object has one.
     pub images: Option<&'a ImageArray>,
+    /// Contour parameters per object, where some object draws contours.
+    pub contours: Option<&'a Buffer>,
 }
 
 /// The objects of a frame in drawing order: grouped by shading model, so
@@ -139,6 +141,13 @@ impl GBufferPass {
                 vk::ShaderStageFlags::FRAGMENT,
             ));
         }
+        if features.contours.is_some() {
+            bindings.push(Binding::new(
+                8,
+                vk::DescriptorType::STORAGE_BUFFER,
+                vk::ShaderStageFlags::FRAGMENT,
+            ));
+        }
         let set_layout = pipeline::set_layout(device, &bindings, "gbuffer set layout")?;
         let push_bytes = if indirect {
             0
@@ -184,6 +193,9 @@ impl GBufferPass {
                 .sampler(set, 6, i.sampler.raw)
                 .buffer(set, 7, vk::DescriptorType::STORAGE_BUFFER, i.records.raw);
         }
+        if let Some(c) = features.contours {
+            writes = writes.buffer(set, 8, vk::DescriptorType::STORAGE_BUFFER, c.raw);
+        }
         writes.submit(device);
         // Gooch shading or a colour ramp (src/render/renderer.rs chose the
         // target's format).
@@ -203,6 +215,7 @@ impl GBufferPass {
                 ("COLOR", color),
                 ("INDIRECT", indirect),
                 ("TEXTURE", features.images.is_some()),
+                ("CONTOURS", features.contours.is_some()),
             ]);
             defines.extend(model.define());
             let frag = shaders::variant("gbuffer_frag", &defines);

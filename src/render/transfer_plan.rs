@@ -66,7 +66,7 @@ impl TransferPlan {
                     let key = (
                         f.transfer,
                         [
-                            g.q as u64,
+                            f.bands().to_bits(),
                             g.f.to_bits(),
                             g.p.to_bits(),
                             f.levels[0].to_bits(),
@@ -188,6 +188,8 @@ mod tests {
             visible: true,
             shading: Default::default(),
             texture: None,
+            band_length: None,
+            contours: None,
         };
         Resolved {
             features: (0..transfers.len()).map(f).collect(),

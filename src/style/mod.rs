@@ -112,6 +112,8 @@ impl Default for Style {
                 visible: Some(true),
                 shading: Some(ShadingModel::Gradient),
                 texture: Some(None),
+                band_length: None,
+                contours: None,
             },
             overrides: Vec::new(),
             look: Look::default(),

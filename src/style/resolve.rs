@@ -7,10 +7,12 @@ use glam::DVec3;
 use super::contrast::{auto_levels, Contrast, PAPER_LEVELS};
 use super::{Selector, Style, StyleError};
 use crate::look::{DirectionSource, FeatureSet, ObjectStyle, Resolved};
-use crate::math::gradient::GradientParams;
+use crate::math::gradient::{Formula, GradientParams};
+use crate::math::metric::{metric_bands, MetricError};
 use crate::math::projector::{extent_along, Projector};
 use crate::projected_texture::ObjectTexture;
 use crate::scene::{Object, Scene};
+use crate::shading::ShadingModel;
 use crate::transfer::TransferFn;
 
 impl Style {
@@ -104,20 +106,66 @@ impl Style {
             .map_err(|e| err(e.to_string()))?;
         gradient.formula = st.formula.unwrap_or_default();
         let projector = default_projector(scene, obj, st).map_err(|e| err(e.to_string()))?;
+        let shading = st.shading.unwrap_or_default();
+        if let Some(b) = st.band_length {
+            check_metric(scene, obj, st, &gradient, &projector, shading, b).map_err(|e| err(e.to_string()))?;
+        }
+        // Strength 0 draws nothing: such an object needs no contour variant.
+        let contours = st.contours.filter(|c| c.strength > 0.0);
+        if contours.is_some() && gradient.q == 0 && st.band_length.is_none() {
+            return Err(err(
+                "contours are drawn at band boundaries: they need q > 0 or band_length".into(),
+            ));
+        }
         Ok(FeatureSet {
             gradient,
             levels: st.levels.unwrap_or([0.0, 1.0]),
             transfer,
             visible: st.visible.unwrap_or(true),
-            shading: st.shading.unwrap_or_default(),
+            shading,
             texture: st
                 .texture
                 .clone()
                 .flatten()
                 .map(|t| ObjectTexture::new((*t).clone(), &projector, &obj.obb)),
             projector,
+            band_length: st.band_length,
+            contours,
         })
     }
+}
+
+/// Metric bands are equally long only where ω's input is the projected
+/// coordinate itself, and only where f32 can place their edges.
+fn check_metric(
+    scene: &Scene,
+    obj: &Object,
+    st: &ObjectStyle,
+    gradient: &GradientParams,
+    projector: &Projector,
+    shading: ShadingModel,
+    band_length: f64,
+) -> Result<f64, MetricError> {
+    if gradient.p != 1.0 {
+        return Err(MetricError::Needs(format!("p = 1 (got p = {})", gradient.p)));
+    }
+    if gradient.formula != Formula::Canonical {
+        return Err(MetricError::Needs("the canonical formula".into()));
+    }
+    if !matches!(st.transfer, None | Some(TransferFn::None)) {
+        return Err(MetricError::Needs("transfer \"none\"".into()));
+    }
+    if shading != ShadingModel::Gradient {
+        return Err(MetricError::Needs(format!(
+            "shading \"gradient\" (got \"{}\")",
+            shading.name()
+        )));
+    }
+    // The renderer's default origin is the scene centre (src/render/settings.rs).
+    let c = scene.centre;
+    let corner = (obj.aabb.min - c).abs().max((obj.aabb.max - c).abs()).length();
+    let reach = corner.max((projector.anchor - c).length());
+    metric_bands(band_length, projector.scale * projector.extent, reach)
 }
 
 /// The initial projector (paper §3): anchor at the box centre, direction from
@@ -149,4 +197,87 @@ pub fn default_projector(
     }
     let extent = extent_along(scene.object_points(obj), anchor, d);
     Projector::new(anchor, d, st.scale.unwrap_or(1.0), extent)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::default_scene::default_scene;
+    use serde_json::{json, Value};
+    use std::path::Path;
+
+    fn style(v: Value) -> Result<Style, StyleError> {
+        Style::from_value(&v, "bands.json", Path::new("."))
+    }
+
+    #[test]
+    fn band_length_counts_real_bands_and_follows_the_scale() {
+        let scene = default_scene();
+        let s = style(json!({"defaults": {"gradient": {"q": 4}},
+            "objects": [{"index": 0, "gradient": {"band_length": 10}},
+                        {"index": 1, "gradient": {"band_length": 10}, "projector": {"scale": 2.5}}]}))
+        .unwrap();
+        let r = s.resolve(&scene).unwrap();
+        let (a, b) = (&r.features[0], &r.features[1]);
+        // The later layer's band_length replaces the defaults' q.
+        assert_eq!(a.gradient.q, 0);
+        assert_eq!(a.bands(), a.projector.extent / 10.0);
+        assert_eq!(b.bands(), 2.5 * b.projector.extent / 10.0);
+        assert_eq!(r.features[2].bands(), 4.0);
+        // An edit of the scale keeps each band 10 units long.
+        let mut edited = b.clone();
+        edited.projector.scale = 4.0;
+        assert_eq!(edited.bands(), 4.0 * b.projector.extent / 10.0);
+        // And a later q replaces a band_length.
+        let s = style(json!({"defaults": {"gradient": {"band_length": 10}},
+            "objects": [{"index": 0, "gradient": {"q": 3}}]}))
+        .unwrap();
+        let r = s.resolve(&scene).unwrap();
+        assert_eq!((r.features[0].bands(), r.features[0].band_length), (3.0, None));
+        assert_eq!(r.features[1].band_length, Some(10.0));
+    }
+
+    #[test]
+    fn band_length_errors_name_the_key_and_a_way_out() {
+        let scene = default_scene();
+        let e = style(json!({"defaults": {"gradient": {"q": 4, "band_length": 10}}})).unwrap_err();
+        assert_eq!(e.path, "defaults.gradient.band_length");
+        assert!(e.message.contains("not both"), "{e}");
+        let e = style(json!({"defaults": {"gradient": {"band_length": -1}}})).unwrap_err();
+        assert_eq!(e.path, "defaults.gradient.band_length");
+        let e = style(json!({"defaults": {"gradient": {"band_length": 10, "p": 2}}}))
+            .unwrap()
+            .resolve(&scene)
+            .unwrap_err();
+        assert!(e.message.contains("p = 1"), "{e}");
+        let e = style(json!({"defaults": {"gradient": {"band_length": 10}, "shading": "phong"}}))
+            .unwrap()
+            .resolve(&scene)
+            .unwrap_err();
+        assert!(e.message.contains("shading"), "{e}");
+        // 390 mm of base plate in 1 µm bands: far too many to draw.
+        let e = style(json!({"defaults": {"gradient": {"band_length": 0.001}}}))
+            .unwrap()
+            .resolve(&scene)
+            .unwrap_err();
+        assert!(e.message.contains("use a band length of at least"), "{e}");
+        assert!(e.path.starts_with("object 0"), "{e}");
+        let e = style(json!({"defaults": {"gradient": {"contours": {"width_px": 1}}}}))
+            .unwrap()
+            .resolve(&scene)
+            .unwrap_err();
+        assert!(e.message.contains("need q > 0 or band_length"), "{e}");
+        let e = style(json!({"defaults": {"gradient": {"q": 3, "contours": {"width_px": 40}}}})).unwrap_err();
+        assert_eq!(e.path, "defaults.gradient.contours.width_px");
+    }
+
+    #[test]
+    fn bands_and_contours_write_back() {
+        let s = style(json!({"defaults": {"gradient": {"band_length": 0.5,
+            "contours": {"width_px": 1.5, "strength": 0.6}}}}))
+        .unwrap();
+        let text = s.to_json_text();
+        let back = Style::from_value(&serde_json::from_str(&text).unwrap(), "bands.json", Path::new(".")).unwrap();
+        assert_eq!(back.defaults, s.defaults, "{text}");
+    }
 }
