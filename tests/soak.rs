@@ -148,24 +148,28 @@ fn frames_and_edits_do_not_grow_memory() {
 /// RSS `samples` taken every `step` iterations stay bounded. RSS swings
 /// by several MB from sample to sample (transient allocations, the
 /// allocator trimming and growing its heap, lavapipe's pools), so the two
-/// halves' peaks are compared: a leak raises the second half's.
+/// halves' peaks are compared: a leak raises the second half's. The heap
+/// also grows in single steps of up to about 9 MB, with nothing before or
+/// after (seen in CI and here under load); a leak rises in every step, so
+/// a larger rise passes when it came in at most two steps.
 fn assert_bounded(samples: &[u64], what: &str, seconds: f64, step: usize) {
     let half = samples.len() / 2;
     let peak = |s: &[u64]| s.iter().copied().max().unwrap_or(0);
     let (first, second) = (peak(&samples[..half]), peak(&samples[half..]));
     let grew = second.saturating_sub(first);
+    let rising = samples.windows(2).filter(|w| w[1] > w[0] + (64 << 10)).count();
     if std::env::var_os("PROJTEX_SOAK_TRACE").is_some() {
         let mb: Vec<f64> = samples.iter().map(|&b| (b as f64 / 1e5).round() / 10.0).collect();
         eprintln!("{what}: RSS every {step}: {mb:?} MB");
     }
     eprintln!(
-        "{what} in {seconds:.1} s: RSS peaks {:.1} MB in the first half, {:.1} MB in the second ({} samples, every {step})",
+        "{what} in {seconds:.1} s: RSS peaks {:.1} MB in the first half, {:.1} MB in the second ({} samples, every {step}; rising in {rising} steps)",
         first as f64 / 1e6,
         second as f64 / 1e6,
         samples.len()
     );
     assert!(
-        grew < MAX_GROWTH,
-        "{what}: the RSS peak grew by {grew} bytes from the first half to the second"
+        grew < MAX_GROWTH || (rising <= 2 && grew < 4 * MAX_GROWTH),
+        "{what}: the RSS peak grew by {grew} bytes from the first half to the second, rising in {rising} steps"
     );
 }
