@@ -57,34 +57,14 @@ impl TextureImage {
     /// file is read; its size and dimensions are checked against the
     /// limits above before any pixel is decoded.
     pub fn load(path: &Path) -> Result<Self, String> {
-        let what = || format!("texture image {}", path.display());
-        let bytes = crate::confine::read_bounded(path, MAX_IMAGE_BYTES).map_err(|e| match e {
-            crate::confine::ReadError::Confine(crate::confine::ConfineError::Io(e)) => {
-                format!("cannot read {}: {e}", what())
-            }
-            e => format!("{} {e}", what()),
-        })?;
-        let reader = || {
-            image::ImageReader::new(std::io::Cursor::new(&bytes))
-                .with_guessed_format()
-                .map_err(|e| format!("cannot read {}: {e}", what()))
-        };
-        let (w, h) = reader()?
-            .into_dimensions()
-            .map_err(|e| format!("cannot read {}: {e}", what()))?;
-        if w > MAX_IMAGE_SIZE || h > MAX_IMAGE_SIZE || w == 0 || h == 0 {
-            return Err(format!(
-                "{} is {w}×{h} pixels; texture images may be 1×1 to {MAX_IMAGE_SIZE}×{MAX_IMAGE_SIZE}",
-                what()
-            ));
-        }
-        let mut limits = image::Limits::default();
-        limits.max_image_width = Some(MAX_IMAGE_SIZE);
-        limits.max_image_height = Some(MAX_IMAGE_SIZE);
-        limits.max_alloc = Some(MAX_IMAGE_ALLOC);
-        let mut r = reader()?;
-        r.limits(limits);
-        let img = r.decode().map_err(|e| format!("cannot read {}: {e}", what()))?;
+        let what = format!("texture image {}", path.display());
+        let img = crate::transfer::decode_bounded(
+            path,
+            &what,
+            MAX_IMAGE_BYTES,
+            [MAX_IMAGE_SIZE, MAX_IMAGE_SIZE],
+            MAX_IMAGE_ALLOC,
+        )?;
         Ok(Self::from_rgba(path, img.to_rgba8()))
     }
 

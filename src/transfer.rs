@@ -94,38 +94,18 @@ impl TransferFn {
     /// Only a regular file is read; its size and dimensions are checked
     /// against the limits above before any pixel is decoded.
     pub fn from_image(path: &Path) -> Result<Self, String> {
-        let what = || format!("transfer image {}", path.display());
-        let bytes = crate::confine::read_bounded(path, MAX_IMAGE_BYTES).map_err(|e| match e {
-            crate::confine::ReadError::Confine(crate::confine::ConfineError::Io(e)) => {
-                format!("cannot read {}: {e}", what())
-            }
-            e => format!("{} {e}", what()),
-        })?;
-        let reader = || {
-            image::ImageReader::new(std::io::Cursor::new(&bytes))
-                .with_guessed_format()
-                .map_err(|e| format!("cannot read {}: {e}", what()))
-        };
-        let (w, h) = reader()?
-            .into_dimensions()
-            .map_err(|e| format!("cannot read {}: {e}", what()))?;
-        if w > MAX_IMAGE_WIDTH || h > MAX_IMAGE_HEIGHT {
-            return Err(format!(
-                "{} is {w}×{h} pixels; transfer images may be at most {MAX_IMAGE_WIDTH}×{MAX_IMAGE_HEIGHT}",
-                what()
-            ));
-        }
-        let mut limits = image::Limits::default();
-        limits.max_image_width = Some(MAX_IMAGE_WIDTH);
-        limits.max_image_height = Some(MAX_IMAGE_HEIGHT);
-        limits.max_alloc = Some(MAX_IMAGE_ALLOC);
-        let mut r = reader()?;
-        r.limits(limits);
-        let img = r.decode().map_err(|e| format!("cannot read {}: {e}", what()))?;
+        let what = format!("transfer image {}", path.display());
+        let img = decode_bounded(
+            path,
+            &what,
+            MAX_IMAGE_BYTES,
+            [MAX_IMAGE_WIDTH, MAX_IMAGE_HEIGHT],
+            MAX_IMAGE_ALLOC,
+        )?;
         let luma = img.to_luma32f();
         let (w, h) = luma.dimensions();
         if w < 2 {
-            return Err(format!("{} is {w} pixel(s) wide: need at least 2", what()));
+            return Err(format!("{what} is {w} pixel(s) wide: need at least 2"));
         }
         let samples = (0..w)
             .map(|x| (0..h).map(|y| luma.get_pixel(x, y).0[0] as f64).sum::<f64>() / h as f64)
@@ -337,4 +317,42 @@ mod tests {
         assert_eq!(t.eval(0.25), 0.5);
         assert_eq!(t.eval(1.0), 0.5);
     }
+}
+
+/// Decodes an image file someone sent: only a regular file of at most
+/// `max_bytes`, whose dimensions (read from its header) are at most `max`
+/// before any pixel is decoded, decoded with `max_alloc` as the decoder's
+/// limit. Errors start with `what` (e.g. "transfer image PATH").
+pub fn decode_bounded(
+    path: &Path,
+    what: &str,
+    max_bytes: u64,
+    max: [u32; 2],
+    max_alloc: u64,
+) -> Result<image::DynamicImage, String> {
+    let bytes = crate::confine::read_bounded(path, max_bytes).map_err(|e| match e {
+        crate::confine::ReadError::Confine(crate::confine::ConfineError::Io(e)) => format!("cannot read {what}: {e}"),
+        e => format!("{what} {e}"),
+    })?;
+    let reader = || {
+        image::ImageReader::new(std::io::Cursor::new(&bytes))
+            .with_guessed_format()
+            .map_err(|e| format!("cannot read {what}: {e}"))
+    };
+    let (w, h) = reader()?
+        .into_dimensions()
+        .map_err(|e| format!("cannot read {what}: {e}"))?;
+    if w > max[0] || h > max[1] || w == 0 || h == 0 {
+        return Err(format!(
+            "{what} is {w}×{h} pixels; at most {}×{} is read, and not an empty one",
+            max[0], max[1]
+        ));
+    }
+    let mut limits = image::Limits::default();
+    limits.max_image_width = Some(max[0]);
+    limits.max_image_height = Some(max[1]);
+    limits.max_alloc = Some(max_alloc);
+    let mut r = reader()?;
+    r.limits(limits);
+    r.decode().map_err(|e| format!("cannot read {what}: {e}"))
 }

@@ -730,10 +730,7 @@ fn style_transfer_images_stay_inside_the_styles_folder() {
         ("link.png".into(), "leads outside"),
         (outside_abs.display().to_string(), "is an absolute path"),
         ("fifo.png".into(), "is a FIFO, not a regular file"),
-        (
-            "wide.png".into(),
-            "is 16777216×1 pixels; transfer images may be at most 65536×4096",
-        ),
+        ("wide.png".into(), "is 16777216×1 pixels; at most 65536×4096"),
     ];
     for (image, why) in &cases {
         let f = styles.join("style.json");

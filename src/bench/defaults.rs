@@ -45,15 +45,6 @@ pub struct Args {
     pub device: Option<String>,
 }
 
-/// The models measured, relative to the models folder.
-pub const MODELS: [&str; 5] = [
-    "2CylinderEngine/2CylinderEngine.gltf",
-    "OpenMATERIAL_truck/truck_example.gltf",
-    "ToyCar/ToyCar.gltf",
-    "WestRiverSideHospital/electrical.gltf",
-    "GearboxAssy-draco/GearboxAssy.gltf",
-];
-
 /// Goals: near-background share at most this on every model ...
 pub const NEAR_BACKGROUND_GOAL: f64 = 0.02;
 /// ... and weak borders at most this share of the paper's.
@@ -177,7 +168,7 @@ pub fn run(args: &Args) -> Result<()> {
     let mut notes = Vec::new();
     let mut rows = Vec::new();
     // The built-in assembly first, then the shared models.
-    let sources = std::iter::once(None).chain(MODELS.iter().map(|rel| Some(*rel)));
+    let sources = std::iter::once(None).chain(super::SHARED_MODELS.iter().map(|rel| Some(*rel)));
     for rel in sources {
         let loaded = match rel {
             None => load_scene(None),

@@ -16,6 +16,15 @@ pub mod shading;
 
 use std::path::PathBuf;
 
+/// The shared models the benches read, relative to [`models_dir`].
+pub const SHARED_MODELS: [&str; 5] = [
+    "2CylinderEngine/2CylinderEngine.gltf",
+    "OpenMATERIAL_truck/truck_example.gltf",
+    "ToyCar/ToyCar.gltf",
+    "WestRiverSideHospital/electrical.gltf",
+    "GearboxAssy-draco/GearboxAssy.gltf",
+];
+
 /// The shared models folder: `$PROJTEX_MODELS`, else `../shared/models`
 /// beside the source tree.
 pub fn models_dir() -> PathBuf {

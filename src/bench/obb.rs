@@ -56,15 +56,6 @@ pub const METHODS: [ObbMethod; 6] = [
 /// ms per 100k vertices.
 pub const GOAL: (f64, f64, f64) = (1.02, 1.01, 20.0);
 
-/// The models the bench reads, relative to the models folder.
-const MODELS: [&str; 5] = [
-    "2CylinderEngine/2CylinderEngine.gltf",
-    "OpenMATERIAL_truck/truck_example.gltf",
-    "ToyCar/ToyCar.gltf",
-    "WestRiverSideHospital/electrical.gltf",
-    "GearboxAssy-draco/GearboxAssy.gltf",
-];
-
 /// One object to box.
 pub struct Item {
     pub name: String,
@@ -200,7 +191,7 @@ pub fn generated(per_kind: u32) -> Vec<Group> {
 /// reported in `notes` and skipped.
 pub fn models(dir: &Path, notes: &mut Vec<String>) -> Vec<Group> {
     let mut groups = Vec::new();
-    for rel in MODELS {
+    for rel in super::SHARED_MODELS {
         let path = dir.join(rel);
         match crate::app::load_scene(Some(&path)) {
             Ok(scene) => {

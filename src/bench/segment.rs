@@ -36,15 +36,6 @@ pub struct Args {
     pub repeat: u32,
 }
 
-/// The models, relative to the models folder.
-pub const MODELS: [&str; 5] = [
-    "2CylinderEngine/2CylinderEngine.gltf",
-    "OpenMATERIAL_truck/truck_example.gltf",
-    "ToyCar/ToyCar.gltf",
-    "WestRiverSideHospital/electrical.gltf",
-    "GearboxAssy-draco/GearboxAssy.gltf",
-];
-
 pub const ENGINE: &str = "2CylinderEngine/2CylinderEngine.gltf";
 
 /// Goals: labelling time per million triangles, and the share of the
@@ -258,12 +249,6 @@ fn measure(model: &str, input: &'static str, scene: &Scene, repeat: u32) -> Row 
     }
 }
 
-pub fn default_models_dir() -> PathBuf {
-    std::env::var_os("PROJTEX_MODELS")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/models"))
-}
-
 /// The engine's parts merged into one mesh, under both modes.
 pub fn engine_recovery(dir: &Path) -> Result<Vec<Recovery>> {
     let path = dir.join(ENGINE);
@@ -276,10 +261,10 @@ pub fn engine_recovery(dir: &Path) -> Result<Vec<Recovery>> {
 }
 
 pub fn run(args: &Args) -> Result<()> {
-    let dir = args.models.clone().unwrap_or_else(default_models_dir);
+    let dir = args.models.clone().unwrap_or_else(super::models_dir);
     let mut notes = Vec::new();
     let mut rows = Vec::new();
-    for rel in MODELS {
+    for rel in super::SHARED_MODELS {
         let path = dir.join(rel);
         let name = Path::new(rel)
             .parent()

@@ -1,5 +1,5 @@
 //! A multiply-rotate hash for the maps and sets of the geometry code, which
-//! key on voxel cells and bit patterns. They only look keys up, so their
+//! key on voxel cells, edges and bit patterns. They only look keys up, so their
 //! order never shows; the default hasher would cost more than the searches
 //! themselves, and crafted collisions could only slow them down.
 
@@ -10,7 +10,9 @@ pub struct FastHasher(u64);
 
 impl Hasher for FastHasher {
     fn finish(&self) -> u64 {
-        self.0
+        // The multiply leaves the low bits, which pick the bucket, weak
+        // for keys whose low bits are alike (cells, f64 bit patterns).
+        self.0 ^ (self.0 >> 29)
     }
 
     fn write(&mut self, bytes: &[u8]) {
@@ -23,6 +25,10 @@ impl Hasher for FastHasher {
 
     fn write_u64(&mut self, x: u64) {
         self.0 = (self.0.rotate_left(5) ^ x).wrapping_mul(0x517C_C1B7_2722_0A95);
+    }
+
+    fn write_u32(&mut self, x: u32) {
+        self.write_u64(x.into());
     }
 
     fn write_i64(&mut self, x: i64) {

@@ -26,7 +26,6 @@
 //! depend on hashing order.
 
 use std::collections::HashMap;
-use std::hash::{BuildHasherDefault, Hasher};
 use std::time::Instant;
 
 use glam::DVec3;
@@ -34,6 +33,7 @@ use serde::Serialize;
 
 use super::{Draw, Object, Scene};
 use crate::math::bounds::{Aabb, Obb};
+use crate::math::fast_hash::Fast;
 
 /// Welding tolerance relative to the object's box diagonal.
 pub const WELD_RELATIVE: f64 = 1e-6;
@@ -453,32 +453,6 @@ impl UnionFind {
         self.size[a as usize] += self.size[b as usize];
     }
 }
-
-/// A multiplicative hash for integer keys (cells, edges, roots): the
-/// default SipHash would cost more than the segmentation itself, and the
-/// keys come from geometry, where flooding one bucket only costs time.
-#[derive(Default)]
-pub struct FastHasher(u64);
-
-impl Hasher for FastHasher {
-    fn finish(&self) -> u64 {
-        self.0
-    }
-    fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.write_u64(b as u64);
-        }
-    }
-    fn write_u32(&mut self, x: u32) {
-        self.write_u64(x as u64);
-    }
-    fn write_u64(&mut self, x: u64) {
-        let z = (self.0 ^ x).wrapping_mul(0x9E37_79B9_7F4A_7C15);
-        self.0 = z ^ (z >> 29);
-    }
-}
-
-type Fast = BuildHasherDefault<FastHasher>;
 
 /// What `--segment` did, for `info` and `render --json`.
 #[derive(Clone, Debug, PartialEq, Serialize)]
