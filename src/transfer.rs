@@ -224,6 +224,44 @@ pub fn monotone_tangents(pts: &[[f64; 2]]) -> Vec<f64> {
     m
 }
 
+/// Decodes an image file someone sent: only a regular file of at most
+/// `max_bytes`, whose dimensions (read from its header) are at most `max`
+/// before any pixel is decoded, decoded with `max_alloc` as the decoder's
+/// limit. Errors start with `what` (e.g. "transfer image PATH").
+pub fn decode_bounded(
+    path: &Path,
+    what: &str,
+    max_bytes: u64,
+    max: [u32; 2],
+    max_alloc: u64,
+) -> Result<image::DynamicImage, String> {
+    let bytes = crate::confine::read_bounded(path, max_bytes).map_err(|e| match e {
+        crate::confine::ReadError::Confine(crate::confine::ConfineError::Io(e)) => format!("cannot read {what}: {e}"),
+        e => format!("{what} {e}"),
+    })?;
+    let reader = || {
+        image::ImageReader::new(std::io::Cursor::new(&bytes))
+            .with_guessed_format()
+            .map_err(|e| format!("cannot read {what}: {e}"))
+    };
+    let (w, h) = reader()?
+        .into_dimensions()
+        .map_err(|e| format!("cannot read {what}: {e}"))?;
+    if w > max[0] || h > max[1] || w == 0 || h == 0 {
+        return Err(format!(
+            "{what} is {w}×{h} pixels; at most {}×{} is read, and not an empty one",
+            max[0], max[1]
+        ));
+    }
+    let mut limits = image::Limits::default();
+    limits.max_image_width = Some(max[0]);
+    limits.max_image_height = Some(max[1]);
+    limits.max_alloc = Some(max_alloc);
+    let mut r = reader()?;
+    r.limits(limits);
+    r.decode().map_err(|e| format!("cannot read {what}: {e}"))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -317,42 +355,4 @@ mod tests {
         assert_eq!(t.eval(0.25), 0.5);
         assert_eq!(t.eval(1.0), 0.5);
     }
-}
-
-/// Decodes an image file someone sent: only a regular file of at most
-/// `max_bytes`, whose dimensions (read from its header) are at most `max`
-/// before any pixel is decoded, decoded with `max_alloc` as the decoder's
-/// limit. Errors start with `what` (e.g. "transfer image PATH").
-pub fn decode_bounded(
-    path: &Path,
-    what: &str,
-    max_bytes: u64,
-    max: [u32; 2],
-    max_alloc: u64,
-) -> Result<image::DynamicImage, String> {
-    let bytes = crate::confine::read_bounded(path, max_bytes).map_err(|e| match e {
-        crate::confine::ReadError::Confine(crate::confine::ConfineError::Io(e)) => format!("cannot read {what}: {e}"),
-        e => format!("{what} {e}"),
-    })?;
-    let reader = || {
-        image::ImageReader::new(std::io::Cursor::new(&bytes))
-            .with_guessed_format()
-            .map_err(|e| format!("cannot read {what}: {e}"))
-    };
-    let (w, h) = reader()?
-        .into_dimensions()
-        .map_err(|e| format!("cannot read {what}: {e}"))?;
-    if w > max[0] || h > max[1] || w == 0 || h == 0 {
-        return Err(format!(
-            "{what} is {w}×{h} pixels; at most {}×{} is read, and not an empty one",
-            max[0], max[1]
-        ));
-    }
-    let mut limits = image::Limits::default();
-    limits.max_image_width = Some(max[0]);
-    limits.max_image_height = Some(max[1]);
-    limits.max_alloc = Some(max_alloc);
-    let mut r = reader()?;
-    r.limits(limits);
-    r.decode().map_err(|e| format!("cannot read {what}: {e}"))
 }
