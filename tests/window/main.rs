@@ -367,20 +367,20 @@ fn a_long_drag_keeps_memory_flat_and_validation_clean() {
         assert!(k < 400_000, "2,000 frames never came");
     }
     v.xdotool(&["mouseup", "3"]);
-    // The driver's allocations come and go in steps of a few MB, so the
-    // peaks are compared: after a warm-up of 300 frames, the first half's
-    // against the second's. A leak of 2 kB a frame would add 1.7 MB.
-    let peak = |lo: u64, hi: u64| {
-        samples
-            .iter()
-            .filter(|s| s.0 >= lo && s.0 < hi)
-            .map(|s| s.1)
-            .max()
-            .expect("samples in range")
+    // The driver's allocations come and go: steps of a few MB while it
+    // warms up, then single samples up to 5 MB above a flat floor (seen in
+    // CI at frame 1,748 of 2,000, gone at the next sample). A leak raises
+    // every sample, so the halves' medians are compared after a warm-up of
+    // 300 frames. A leak of 4 kB a frame would add 3.4 MB.
+    let median = |lo: u64, hi: u64| {
+        let mut v: Vec<u64> = samples.iter().filter(|s| s.0 >= lo && s.0 < hi).map(|s| s.1).collect();
+        assert!(!v.is_empty(), "samples in frames {lo}..{hi}");
+        v.sort_unstable();
+        v[v.len() / 2]
     };
-    let (first, second) = (peak(300, 1150), peak(1150, u64::MAX));
+    let (first, second) = (median(300, 1150), median(1150, u64::MAX));
     let growth = second as i64 - first as i64;
-    eprintln!("RSS peak over frames 300–1150: {first} kB, over 1150–2000: {second} kB ({growth:+} kB)");
+    eprintln!("RSS median over frames 300–1150: {first} kB, over 1150–2000: {second} kB ({growth:+} kB)");
     assert!(growth < 3072, "RSS grew by {growth} kB: {samples:?}");
     let (status, err) = v.quit();
     assert!(status.success(), "{err}");
