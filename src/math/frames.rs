@@ -110,34 +110,18 @@ pub fn frame_from_covariance(cov: [[f64; 3]; 3]) -> Frame {
 /// The hull's flat faces (coplanar triangles merged), largest first: unit
 /// normal and area.
 pub fn facets(hull: &Hull) -> Vec<(DVec3, f64)> {
-    let n = hull.triangles.len();
     if hull.dim != Dim::Solid {
         return Vec::new();
     }
-    let mut done = vec![false; n];
     let mut out = Vec::new();
-    let mut stack = Vec::new();
-    for t in 0..n {
-        if done[t] {
-            continue;
-        }
-        let seed = hull.normals[t];
+    for (seed, members) in hull.coplanar_regions(FACET_COS) {
         let (mut sum, mut area) = (DVec3::ZERO, 0.0);
-        done[t] = true;
-        stack.push(t);
-        while let Some(f) = stack.pop() {
+        for f in members {
             let a = hull.triangle_area(f);
             sum += hull.normals[f] * a;
             area += a;
-            for &g in &hull.neighbours[f] {
-                let g = g as usize;
-                if !done[g] && hull.normals[g].dot(seed) >= FACET_COS {
-                    done[g] = true;
-                    stack.push(g);
-                }
-            }
         }
-        let normal = sum.normalize_or(seed);
+        let normal = sum.normalize_or(hull.normals[seed]);
         if normal != DVec3::ZERO {
             out.push((normal, area));
         }

@@ -61,6 +61,38 @@ impl Hull {
     }
 
     /// The area of triangle `t`.
+    /// The triangles grouped by plane: from each triangle not yet grouped
+    /// (the seed, in index order), every triangle reached across edges
+    /// whose normal is within `cos` of the seed's. Each group is (seed,
+    /// members), the seed first among them.
+    pub fn coplanar_regions(&self, cos: f64) -> Vec<(usize, Vec<usize>)> {
+        let mut done = vec![false; self.triangles.len()];
+        let mut out = Vec::new();
+        let mut stack = Vec::new();
+        for t in 0..self.triangles.len() {
+            if done[t] {
+                continue;
+            }
+            done[t] = true;
+            // Members in the order a depth-first walk reaches them, which
+            // fixes the order sums over a region are taken in.
+            let mut members = Vec::new();
+            stack.push(t);
+            while let Some(f) = stack.pop() {
+                members.push(f);
+                for &g in &self.neighbours[f] {
+                    let g = g as usize;
+                    if !done[g] && self.normals[g].dot(self.normals[t]) >= cos {
+                        done[g] = true;
+                        stack.push(g);
+                    }
+                }
+            }
+            out.push((t, members));
+        }
+        out
+    }
+
     pub fn triangle_area(&self, t: usize) -> f64 {
         let [a, b, c] = self.triangles[t].map(|i| self.points[i as usize]);
         (b - a).cross(c - a).length() * 0.5

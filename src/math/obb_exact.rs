@@ -191,28 +191,10 @@ impl Finalists {
 
 /// One normal per plane of the hull's surface (coplanar triangles merged).
 fn face_normals(hull: &Hull) -> Vec<DVec3> {
-    let n = hull.triangles.len();
-    let mut done = vec![false; n];
-    let mut out = Vec::new();
-    let mut stack = Vec::new();
-    for t in 0..n {
-        if done[t] {
-            continue;
-        }
-        done[t] = true;
-        out.push(hull.normals[t]);
-        stack.push(t);
-        while let Some(f) = stack.pop() {
-            for &g in &hull.neighbours[f] {
-                let g = g as usize;
-                if !done[g] && hull.normals[g].dot(hull.normals[t]) >= COPLANAR_COS {
-                    done[g] = true;
-                    stack.push(g);
-                }
-            }
-        }
-    }
-    out
+    hull.coplanar_regions(COPLANAR_COS)
+        .into_iter()
+        .map(|(seed, _)| hull.normals[seed])
+        .collect()
 }
 
 /// Every hull edge between two faces that are not coplanar, once.
