@@ -367,21 +367,30 @@ fn a_long_drag_keeps_memory_flat_and_validation_clean() {
         assert!(k < 400_000, "2,000 frames never came");
     }
     v.xdotool(&["mouseup", "3"]);
-    // The driver's allocations come and go: steps of a few MB while it
-    // warms up, then single samples up to 5 MB above a flat floor (seen in
-    // CI at frame 1,748 of 2,000, gone at the next sample). A leak raises
-    // every sample, so the halves' medians are compared after a warm-up of
-    // 300 frames. A leak of 4 kB a frame would add 3.4 MB.
-    let median = |lo: u64, hi: u64| {
+    // The driver's allocations come and go: RSS moves between levels 5 to
+    // 15 MB apart for tens of frames at a time, and its floor steps by a
+    // few MB now and then (both seen in CI). A leak raises the floor in
+    // every stretch of frames, a step once. So after a warm-up of 300
+    // frames, each quarter's floor (10th percentile) is taken: RSS has
+    // leaked when the floor rose in every quarter and by over 3 MB in all
+    // (a leak of 4 kB a frame would add 6.8 MB).
+    let floor = |lo: u64, hi: u64| {
         let mut v: Vec<u64> = samples.iter().filter(|s| s.0 >= lo && s.0 < hi).map(|s| s.1).collect();
         assert!(!v.is_empty(), "samples in frames {lo}..{hi}");
         v.sort_unstable();
-        v[v.len() / 2]
+        v[v.len() / 10]
     };
-    let (first, second) = (median(300, 1150), median(1150, u64::MAX));
-    let growth = second as i64 - first as i64;
-    eprintln!("RSS median over frames 300–1150: {first} kB, over 1150–2000: {second} kB ({growth:+} kB)");
-    assert!(growth < 3072, "RSS grew by {growth} kB: {samples:?}");
+    let floors: Vec<u64> = [(300, 725), (725, 1150), (1150, 1575), (1575, u64::MAX)]
+        .iter()
+        .map(|&(lo, hi)| floor(lo, hi))
+        .collect();
+    let growth = floors[3] as i64 - floors[0] as i64;
+    let rising = floors.windows(2).all(|w| w[1] > w[0] + 256);
+    eprintln!("RSS floors per quarter of frames 300–2000: {floors:?} kB ({growth:+} kB)");
+    assert!(
+        !(rising && growth > 3072),
+        "RSS grew by {growth} kB in every quarter: {samples:?}"
+    );
     let (status, err) = v.quit();
     assert!(status.success(), "{err}");
     assert!(err.contains("validation: 0 error(s), 0 warning(s)"), "{err}");
