@@ -2,7 +2,8 @@
 // The display pass: composites the shaded intensity, the enhancement factor
 // and the selection highlight into the 8-bit output image. An intensity is
 // written as the sRGB-encoded gray code value round(255 * i). With MSAA the
-// samples of a pixel are composited one by one and averaged: the resolve.
+// samples of a pixel are composited one by one and averaged: the resolve,
+// whose alpha is the pixel's coverage on a transparent background.
 layout(local_size_x = 16, local_size_y = 16, local_size_z = 1) in;
 
 #ifdef MSAA
@@ -33,7 +34,11 @@ void main() {
     if (at.x >= int(pc.size.x) || at.y >= int(pc.size.y)) {
         return;
     }
-    vec3 color = vec3(0.0);
+    float factor = 1.0;
+#ifdef ENHANCE
+    factor = imageLoad(factor_image, at).r;
+#endif
+    vec4 sum = vec4(0.0);
     // The third argument is the sample index for a multisampled texture
     // and the mip level otherwise.
     for (int s = 0; s < SAMPLES; s++) {
@@ -42,11 +47,7 @@ void main() {
 #else
         vec3 intensity = vec3(texelFetch(intensity_texture, at, s).r);
 #endif
-        color += shade(texelFetch(id_texture, at, s).r, intensity);
+        sum += premultiplied(texelFetch(id_texture, at, s).r, intensity, factor);
     }
-    color /= float(SAMPLES);
-#ifdef ENHANCE
-    color *= imageLoad(factor_image, at).r;
-#endif
-    imageStore(output_image, at, vec4(clamp(color, 0.0, 1.0), 1.0));
+    imageStore(output_image, at, straight(sum / float(SAMPLES)));
 }

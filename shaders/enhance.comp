@@ -30,6 +30,7 @@ layout(std430, push_constant) uniform EnhancePush {
     float w_bias;
     float far;
     float inv_scale;
+    float ortho_distance; // 0 in perspective (see depth.glsl)
     uint id_edges;
 } pc;
 
@@ -72,7 +73,7 @@ void main() {
     factor *= 1.0 - pc.strength * edge_at(at, id, n, w);
 #endif
 #ifdef UNSHARP
-    float z = scaled_distance(w, pc.far, pc.inv_scale);
+    float z = scaled_distance(w, pc.far, pc.inv_scale, pc.ortho_distance);
     float delta = imageLoad(blurred_depth, at).r - z;
     // Only the negative part darkens: pixels behind nearer geometry.
     factor *= clamp(1.0 + pc.lambda * min(delta, 0.0), 0.0, 1.0);

@@ -25,6 +25,7 @@ layout(std430, push_constant) uniform BlurPush {
     float w_bias;
     float far;       // background distance
     float inv_scale; // 1 / scene radius
+    float ortho_distance; // 0 in perspective (see depth.glsl)
 } pc;
 
 float load(ivec2 q) {
@@ -32,7 +33,7 @@ float load(ivec2 q) {
 #ifdef FROM_DEPTH
     // Sample 0 of a multisampled target, level 0 otherwise.
     float d = texelFetch(src_depth, q, 0).r;
-    return scaled_distance(inverse_distance(d, pc.w_scale, pc.w_bias), pc.far, pc.inv_scale);
+    return scaled_distance(inverse_distance(d, pc.w_scale, pc.w_bias), pc.far, pc.inv_scale, pc.ortho_distance);
 #else
     return imageLoad(src, q).r;
 #endif

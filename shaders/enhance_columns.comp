@@ -54,6 +54,7 @@ layout(std430, push_constant) uniform FusedPush {
     float w_bias;
     float far;
     float inv_scale;
+    float ortho_distance; // 0 in perspective (see depth.glsl)
     uint id_edges;
     float sigma;
     int radius;             // ceil(3 sigma), at most MAX_RADIUS
@@ -135,8 +136,7 @@ void composite(ivec2 at, Centre c, float factor) {
 #else
     vec3 intensity = vec3(texelFetch(intensity_texture, at, 0).r);
 #endif
-    vec3 color = shade(c.id, intensity) * factor;
-    imageStore(output_image, at, vec4(clamp(color, 0.0, 1.0), 1.0));
+    imageStore(output_image, at, straight(premultiplied(c.id, intensity, factor)));
 }
 
 void main() {
@@ -190,9 +190,9 @@ void main() {
         x = x1;
         window_shift(win1, load_at(i + MAX_RADIUS));
         // Only the negative part darkens: pixels behind nearer geometry.
-        float d0 = window_sum(win0, g, weight) - scaled_distance(k0.w, pc.far, pc.inv_scale);
+        float d0 = window_sum(win0, g, weight) - scaled_distance(k0.w, pc.far, pc.inv_scale, pc.ortho_distance);
         f0 *= clamp(1.0 + pc.lambda * min(d0, 0.0), 0.0, 1.0);
-        float d1 = window_sum(win1, g, weight) - scaled_distance(k1.w, pc.far, pc.inv_scale);
+        float d1 = window_sum(win1, g, weight) - scaled_distance(k1.w, pc.far, pc.inv_scale, pc.ortho_distance);
         f1 *= clamp(1.0 + pc.lambda * min(d1, 0.0), 0.0, 1.0);
 #endif
         composite(ivec2(x0, y), k0, f0);

@@ -47,6 +47,7 @@ layout(std430, push_constant) uniform FusedPush {
     float w_bias;
     float far;
     float inv_scale;
+    float ortho_distance; // 0 in perspective (see depth.glsl)
     uint id_edges;
     float sigma;
     int radius;             // ceil(3 sigma), at most MAX_RADIUS
@@ -116,7 +117,7 @@ void main() {
         for (int tx = l.x; tx < zw; tx += TX) {
             ivec2 q = clamped(origin + ivec2(tx - R, ty - R));
             float w = inverse_distance(texelFetch(depth_texture, q, 0).r, pc.w_scale, pc.w_bias);
-            z_tile[ty * zw + tx] = scaled_distance(w, pc.far, pc.inv_scale);
+            z_tile[ty * zw + tx] = scaled_distance(w, pc.far, pc.inv_scale, pc.ortho_distance);
         }
     }
     if (l.x == 0 && l.y == 0) {
@@ -177,6 +178,5 @@ void main() {
 #else
     vec3 intensity = vec3(texelFetch(intensity_texture, at, 0).r);
 #endif
-    vec3 color = shade(id, intensity) * factor;
-    imageStore(output_image, at, vec4(clamp(color, 0.0, 1.0), 1.0));
+    imageStore(output_image, at, straight(premultiplied(id, intensity, factor)));
 }

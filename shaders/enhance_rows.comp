@@ -22,6 +22,7 @@ layout(std430, push_constant) uniform BlurPush {
     float w_bias;
     float far;       // background distance
     float inv_scale; // 1 / scene radius
+    float ortho_distance; // 0 in perspective (see depth.glsl)
 } pc;
 
 int x0;
@@ -30,7 +31,7 @@ int y;
 // Linear depth k pixels right of the run's start.
 float load_at(int k) {
     float d = texelFetch(depth_texture, ivec2(clamp(x0 + k, 0, pc.size.x - 1), y), 0).r;
-    return scaled_distance(inverse_distance(d, pc.w_scale, pc.w_bias), pc.far, pc.inv_scale);
+    return scaled_distance(inverse_distance(d, pc.w_scale, pc.w_bias), pc.far, pc.inv_scale, pc.ortho_distance);
 }
 #include "blur_window.glsl"
 

@@ -6,7 +6,8 @@
 // the fragment shader as flat varyings.
 layout(set = 0, binding = 0, std140) uniform Camera {
     mat4 view_proj;
-    vec4 eye;      // xyz: eye relative to the scene centre
+    vec4 eye;      // w 1: xyz the eye relative to the scene centre; w 0: xyz the
+                   // direction towards the viewer (orthographic)
     vec4 params;   // x: near plane distance
     vec4 light;    // xyz: unit direction towards the Gooch key light
 } cam;

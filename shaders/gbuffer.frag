@@ -206,7 +206,7 @@ void main() {
     // towards the eye instead of trusting gl_FrontFacing.
     float len = length(v_normal);
     vec3 n = (len > 0.0) ? v_normal / len : vec3(0.0);
-    vec3 to_eye = normalize(cam.eye.xyz - v_position);
+    vec3 to_eye = normalize(cam.eye.xyz - v_position * cam.eye.w);
     if (dot(n, to_eye) < 0.0) {
         n = -n;
     }

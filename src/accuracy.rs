@@ -125,15 +125,28 @@ pub fn compare_gbuffer(r: &ReferenceFrame, delta: f64) -> Comparison {
     c
 }
 
+/// A box-filtered reference image (see [`supersampled_reference`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Supersampled {
+    /// Per output pixel, the mean of its samples' f64 reference values.
+    pub values: Vec<f64>,
+    /// Per output pixel, whether its samples see more than one object id
+    /// (the background counting as one): silhouettes and part borders,
+    /// where anti-aliasing matters.
+    pub silhouette: Vec<bool>,
+}
+
 /// The reference value of every pixel of `r` (background where no object
 /// is), box-filtered by `factor` in each direction: the supersampled
 /// reference of an image `factor` times smaller.
-pub fn supersampled_reference(r: &ReferenceFrame, background: f64, factor: u32) -> Vec<f64> {
+pub fn supersampled_reference(r: &ReferenceFrame, background: f64, factor: u32) -> Supersampled {
     let g = r.gbuffer;
     let unproject = r.camera.unprojector(r.origin, g.extent);
     let [w, h] = g.extent;
     let (ow, oh) = (w / factor, h / factor);
-    let mut out = vec![0.0; (ow * oh) as usize];
+    let mut values = vec![0.0; (ow * oh) as usize];
+    let mut first_id = vec![None; (ow * oh) as usize];
+    let mut silhouette = vec![false; (ow * oh) as usize];
     for y in 0..oh * factor {
         for x in 0..ow * factor {
             let k = (y * w + x) as usize;
@@ -144,8 +157,46 @@ pub fn supersampled_reference(r: &ReferenceFrame, background: f64, factor: u32) 
                     r.resolved.features[id as usize - 1].intensity(&r.resolved.transfers, world)
                 }
             };
-            out[((y / factor) * ow + x / factor) as usize] += v / (factor * factor) as f64;
+            let o = ((y / factor) * ow + x / factor) as usize;
+            values[o] += v / (factor * factor) as f64;
+            match first_id[o] {
+                None => first_id[o] = Some(g.ids[k]),
+                Some(i) => silhouette[o] |= i != g.ids[k],
+            }
         }
     }
-    out
+    Supersampled { values, silhouette }
+}
+
+/// An image's error against a supersampled reference: the largest, the
+/// RMS over all pixels and the RMS over silhouette pixels (1 = full scale).
+/// `factor`, where given, multiplies each reference pixel first (the
+/// enhancement's darkening, which the reference does not compute).
+pub fn image_error(img: &image::RgbaImage, reference: &Supersampled, factor: Option<&[f32]>) -> ImageError {
+    let (mut max, mut sq, mut sil_sq, mut sil) = (0.0f64, 0.0, 0.0, 0usize);
+    for (k, (px, r)) in img.pixels().zip(&reference.values).enumerate() {
+        let r = r * factor.map_or(1.0, |f| f[k] as f64);
+        let e = (px.0[0] as f64 / 255.0 - r).abs();
+        max = max.max(e);
+        sq += e * e;
+        if reference.silhouette[k] {
+            sil_sq += e * e;
+            sil += 1;
+        }
+    }
+    let n = reference.values.len().max(1) as f64;
+    ImageError {
+        max,
+        rms: (sq / n).sqrt(),
+        silhouette_rms: (sil_sq / sil.max(1) as f64).sqrt(),
+        silhouette_pixels: sil,
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ImageError {
+    pub max: f64,
+    pub rms: f64,
+    pub silhouette_rms: f64,
+    pub silhouette_pixels: usize,
 }

@@ -8,7 +8,8 @@ use anyhow::{Context, Result};
 use serde_json::{json, Value};
 
 use crate::bench::measure::FrameSeries;
-use crate::camera::{default_camera, Camera, Orbit};
+use crate::camera::{Camera, Orbit};
+use crate::framing::{ProjectionKind, ViewSpec};
 use crate::gpu::{Device, Instance, ValidationLog};
 use crate::look::Resolved;
 use crate::render::renderer::GBufferReadback;
@@ -43,9 +44,13 @@ pub struct RenderJob {
     /// Size and precision settings; the selection and labels come from the
     /// fields below.
     pub settings: RenderSettings,
-    pub orbit: Orbit,
-    /// A camera to use instead of the default framing (its depth convention
-    /// must match `settings.depth`).
+    /// `--camera` or `--view`: replaces the style's direction, zoom and
+    /// target (see [`ViewSpec::overridden`]).
+    pub orbit: Option<Orbit>,
+    /// `--projection`: replaces the style's projection.
+    pub projection: Option<ProjectionKind>,
+    /// A camera to use instead of the view (its depth convention must
+    /// match `settings.depth`).
     pub camera: Option<Camera>,
     pub no_edges: bool,
     pub no_unsharp: bool,
@@ -63,6 +68,11 @@ pub struct RenderJob {
     pub read_enhance: bool,
     /// `--segment`: split objects after loading.
     pub segment: Option<Mode>,
+    /// `--samples`: replaces the style's `display.samples`; without
+    /// either, `settings.samples` holds.
+    pub samples: Option<u32>,
+    /// `--transparent`: the style's background made transparent.
+    pub transparent: bool,
 }
 
 impl Default for RenderJob {
@@ -71,7 +81,8 @@ impl Default for RenderJob {
             scene: None,
             style: None,
             settings: RenderSettings::new([1024, 768]),
-            orbit: Orbit::default(),
+            orbit: None,
+            projection: None,
             camera: None,
             no_edges: false,
             no_unsharp: false,
@@ -84,6 +95,8 @@ impl Default for RenderJob {
             read_gbuffer: false,
             read_enhance: false,
             segment: None,
+            samples: None,
+            transparent: false,
         }
     }
 }
@@ -132,6 +145,20 @@ pub fn load_style(path: Option<&Path>) -> Result<Style> {
     }
 }
 
+/// The view a job renders: the style's, under what the command line says.
+pub fn view_of(style: &Style, job: &RenderJob) -> ViewSpec {
+    style.view.unwrap_or_default().overridden(job.orbit, job.projection)
+}
+
+/// The camera a job renders with: its own, or its view's for the scene at
+/// the job's image size.
+pub fn initial_camera(scene: &Scene, style: &Style, job: &RenderJob) -> Camera {
+    let [w, h] = job.settings.extent;
+    let aspect = w as f64 / h.max(1) as f64;
+    job.camera
+        .unwrap_or_else(|| view_of(style, job).camera(&scene.bounds(), aspect, job.settings.depth))
+}
+
 /// Renders a job with a fresh instance and device, torn down before return.
 pub fn render(job: &RenderJob) -> Result<RenderReport> {
     let scene = load_scene_segmented(job.scene.as_deref(), job.segment)?;
@@ -151,6 +178,9 @@ pub fn render_scene(scene: Scene, mut style: Style, job: &RenderJob) -> Result<R
     if let Some(m) = job.shading {
         style.defaults.shading = Some(m);
     }
+    if job.transparent {
+        style.look.display.transparent = true;
+    }
     let resolved = style.resolve(&scene)?;
     for (k, &id) in job.selection.ids.iter().enumerate() {
         if id == 0 || id as usize > scene.objects.len() {
@@ -164,17 +194,15 @@ pub fn render_scene(scene: Scene, mut style: Style, job: &RenderJob) -> Result<R
     let validation = job.validate.then(|| instance.log.clone());
     let device = Device::new(instance, job.device.as_deref())?;
     log::info!("device: {} ({})", device.name, device.driver);
-    let [w, h] = job.settings.extent;
-    let aspect = w as f64 / h as f64;
-    let camera = job.camera.unwrap_or_else(|| {
-        let mut c = default_camera(&scene, aspect, job.orbit);
-        c.depth = job.settings.depth;
-        c
-    });
+    let camera = initial_camera(&scene, &style, job);
     let settings = RenderSettings {
         selection: job.selection.clone(),
         label_objects: job.validate,
         keep_factor: job.read_enhance,
+        samples: job
+            .samples
+            .or(style.look.display.samples)
+            .unwrap_or(job.settings.samples),
         ..job.settings.clone()
     };
     let mut renderer =

@@ -9,6 +9,7 @@ pub mod bench;
 pub mod camera;
 pub mod color_ramp;
 pub mod confine;
+pub mod framing;
 pub mod gpu;
 pub mod interact;
 pub mod legend;

@@ -211,6 +211,12 @@ pub struct DisplaySettings {
     pub background: [f64; 3],
     /// Tint of selected objects; the reference object gets a lighter one.
     pub highlight: [f64; 3],
+    /// The background is left out of the figure: alpha 0 there, coverage
+    /// at silhouettes (`background` still guides the initial levels).
+    pub transparent: bool,
+    /// Samples per pixel (1: no anti-aliasing); `None`: the command's
+    /// default (`render`: [`crate::render::settings::DEFAULT_SAMPLES`]).
+    pub samples: Option<u32>,
 }
 
 /// Everything the renderer takes besides the feature sets: the enhancement
@@ -247,6 +253,8 @@ impl Default for Look {
             display: DisplaySettings {
                 background: [1.0, 1.0, 1.0],
                 highlight: [1.0, 0.55, 0.1],
+                transparent: false,
+                samples: None,
             },
             transfer_texels: DEFAULT_TEXELS,
         }

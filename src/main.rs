@@ -72,6 +72,20 @@ struct SegmentArg {
     segment: Option<projtex::scene::segment::Mode>,
 }
 
+/// The view flags of `render` and `view`.
+#[derive(clap::Args)]
+struct ViewFlags {
+    /// A standard view of technical drawing, framing the whole model:
+    /// front, back, left, right, top, bottom, iso, dimetric or trimetric
+    /// (+Y up; the front view looks along −Z). Replaces the style's view
+    /// direction; --camera wins over it.
+    #[arg(long, value_parser = projtex::framing::NamedView::parse)]
+    view: Option<projtex::framing::NamedView>,
+    /// perspective or orthographic [default: the style's, else perspective].
+    #[arg(long, value_parser = projtex::framing::ProjectionKind::parse)]
+    projection: Option<projtex::framing::ProjectionKind>,
+}
+
 #[derive(clap::Args)]
 struct RenderArgs {
     /// A .gltf or .glb file; the built-in assembly when left out.
@@ -87,9 +101,20 @@ struct RenderArgs {
     /// A style file (JSON): gradients, transfer functions, enhancement.
     #[arg(long)]
     style: Option<PathBuf>,
-    /// Orbit camera: AZIMUTH,ELEVATION[,ZOOM] in degrees (default 35,25,1).
+    /// Orbit camera: AZIMUTH,ELEVATION[,ZOOM] in degrees [default: the
+    /// style's view, else 35,25,1].
     #[arg(long, value_parser = Orbit::parse)]
     camera: Option<Orbit>,
+    #[command(flatten)]
+    view: ViewFlags,
+    /// Samples per pixel: 1 (no anti-aliasing) or 4 (MSAA) [default: the
+    /// style's display.samples, else 1].
+    #[arg(long, value_parser = parse_samples)]
+    samples: Option<u32>,
+    /// A transparent background: RGBA with straight alpha, coverage at
+    /// silhouettes.
+    #[arg(long)]
+    transparent: bool,
     /// Turn edge enhancement off.
     #[arg(long)]
     no_edges: bool,
@@ -171,6 +196,11 @@ struct ViewArgs {
     /// code is 3 if it reported an error.
     #[arg(long)]
     validate: bool,
+    /// The start-up view: AZIMUTH,ELEVATION[,ZOOM] in degrees.
+    #[arg(long, value_parser = Orbit::parse)]
+    camera: Option<Orbit>,
+    #[command(flatten)]
+    view: ViewFlags,
     #[command(flatten)]
     segment: SegmentArg,
 }
@@ -199,6 +229,8 @@ fn run() -> Result<ExitCode> {
             present: a.present,
             validate: a.validate,
             segment: a.segment.segment,
+            orbit: a.camera.or(a.view.view.map(|v| v.orbit())),
+            projection: a.view.projection,
         }),
         Command::Info { scene, json, segment } => {
             let s = app::load_scene_segmented(scene.as_deref(), segment.segment)?;
@@ -257,6 +289,10 @@ fn run() -> Result<ExitCode> {
             };
             let [width, height] = extent(&a, script.as_ref())?;
             let mut settings = projtex::render::RenderSettings::new([width, height]);
+            // A script's session picks, which needs one sample per pixel.
+            if script.is_none() {
+                settings.samples = projtex::render::settings::DEFAULT_SAMPLES;
+            }
             if let Some(m) = a.enhance {
                 settings.enhance = m;
             }
@@ -272,8 +308,9 @@ fn run() -> Result<ExitCode> {
                 settings,
                 orbit: a
                     .camera
-                    .or_else(|| script.as_ref().and_then(|s| s.camera))
-                    .unwrap_or_default(),
+                    .or(a.view.view.map(|v| v.orbit()))
+                    .or_else(|| script.as_ref().and_then(|s| s.camera)),
+                projection: a.view.projection,
                 no_edges: a.no_edges,
                 no_unsharp: a.no_unsharp,
                 shading: a.shading,
@@ -282,6 +319,8 @@ fn run() -> Result<ExitCode> {
                 frames: a.frames,
                 selection,
                 segment: a.segment.segment,
+                samples: a.samples,
+                transparent: a.transparent,
                 ..RenderJob::default()
             };
             let mut report = match &script {
@@ -339,6 +378,11 @@ fn run() -> Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
     }
+}
+
+fn parse_samples(s: &str) -> Result<u32, String> {
+    let n: u64 = s.parse().map_err(|_| format!("{s:?} is not a whole number"))?;
+    projtex::render::settings::check_samples(n)
 }
 
 /// The image size: the flags, else the script's viewport, else 1024×768. A

@@ -35,6 +35,9 @@ fn engine_json_reports_counts_passes_and_clean_validation() {
             "400",
             "--height",
             "300",
+            // The fused enhancement's dispatches are what this looks at.
+            "--samples",
+            "1",
         ],
     );
     assert!(o.status.success(), "{}", stderr(&o));
@@ -170,11 +173,21 @@ fn accuracy_bench_reports_every_configuration() {
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let rows = v["rows"].as_array().unwrap();
-    assert_eq!(rows.len(), 19);
+    // Every sample count on 2CylinderEngine, without and with the enhancement.
+    let aa: Vec<&serde_json::Value> = rows.iter().filter(|r| r["group"] == "antialiasing").collect();
+    assert_eq!(aa.len(), 2 * projtex::render::settings::SAMPLE_COUNTS.len());
+    for r in &aa {
+        assert!(r["silhouette_rms_255"].as_f64().unwrap() > 0.0, "{r}");
+        assert!(
+            r["configuration"].as_str().unwrap().starts_with("2CylinderEngine"),
+            "{r}"
+        );
+    }
+    assert_eq!(rows.len(), 19 + aa.len());
     let default = &rows[0];
     assert!(default["max_error_255"].as_f64().unwrap() < 1.0, "{default}");
     assert!(default["frame_gpu_ms"].as_f64().unwrap() > 0.0);
-    assert!(std::fs::read_to_string(d.join("acc.csv")).unwrap().lines().count() == 20);
+    assert!(std::fs::read_to_string(d.join("acc.csv")).unwrap().lines().count() == rows.len() + 1);
     // The progress bar stays off a stderr that is not a terminal.
     assert!(!stderr(&o).contains('\r'), "{}", stderr(&o));
     let svg = std::fs::read_to_string(d.join("acc.svg")).unwrap();

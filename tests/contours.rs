@@ -48,6 +48,7 @@ fn camera() -> Camera {
         near: 1.0,
         far: 10.0,
         depth: DepthConvention::Reverse,
+        projection: projtex::camera::Projection::Perspective,
     }
 }
 

@@ -95,6 +95,7 @@ fn camera(depth: DepthConvention) -> Camera {
         near: 5e-4,
         far: FAR * 2.0,
         depth,
+        projection: projtex::camera::Projection::Perspective,
     }
 }
 

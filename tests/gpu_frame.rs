@@ -402,3 +402,50 @@ fn comparison_models_match_their_reference() {
         assert!(worst <= 1.0 / 255.0, "{}: max error {}", model.name(), worst);
     }
 }
+
+/// A transparent figure over white is the white-background render within
+/// 2/255, with and without MSAA and with the enhancement on; alpha is 255
+/// inside parts, 0 on empty background away from them, and fractional only
+/// where samples or the unsharp mask's darkening say so.
+#[test]
+fn transparent_background_composited_over_white_is_the_white_render() {
+    for samples in [1, 4] {
+        let mut job = RenderJob {
+            validate: true,
+            ..RenderJob::new([200, 150])
+        };
+        job.settings.samples = samples;
+        let white = app::render(&job).unwrap();
+        job.transparent = true;
+        let clear = app::render(&job).unwrap();
+        assert_validation_clean(&clear);
+        let (mut worst, mut opaque, mut empty, mut partial) = (0.0f64, 0, 0, 0);
+        for (w, c) in white.image.pixels().zip(clear.image.pixels()) {
+            let a = c.0[3] as f64 / 255.0;
+            for ch in 0..3 {
+                let over = c.0[ch] as f64 / 255.0 * a + (1.0 - a);
+                worst = worst.max((over - w.0[ch] as f64 / 255.0).abs());
+            }
+            match c.0[3] {
+                255 => opaque += 1,
+                0 => empty += 1,
+                _ => partial += 1,
+            }
+        }
+        eprintln!(
+            "samples {samples}: worst {:.2}/255; alpha 255: {opaque}, 0: {empty}, between: {partial}",
+            worst * 255.0
+        );
+        assert!(worst <= 2.0 / 255.0, "samples {samples}: {:.2}/255", worst * 255.0);
+        assert!(
+            opaque > 5_000 && empty > 3_000,
+            "samples {samples}: {opaque} opaque, {empty} empty"
+        );
+        assert!(partial > 0 && partial < opaque, "samples {samples}: {partial} partial");
+        assert_eq!(
+            white.image.pixels().filter(|p| p.0[3] != 255).count(),
+            0,
+            "the white render is opaque"
+        );
+    }
+}

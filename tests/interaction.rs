@@ -209,7 +209,7 @@ fn selected(s: &Session) -> Vec<u32> {
 fn plane_hit(s: &Session, k: usize, pos: DVec2) -> DVec3 {
     let obb = &s.scene().objects[k].obb;
     let a = s.resolved().features[k].projector.anchor;
-    let view = (a - s.camera().eye).normalize();
+    let view = s.camera().view_dir_at(a);
     let n = *obb
         .axes
         .iter()
@@ -434,7 +434,7 @@ fn check_direction_drag(s: &mut Session, k: usize, all: &[usize], from: DVec2, p
     let (right, _) = projtex::interact::camera_control::screen_axes(s.camera());
     for (&j, f) in all.iter().zip(&before) {
         let (d0, d1) = (f.projector.direction, s.resolved().features[j].projector.direction);
-        let view = (f.projector.anchor - s.camera().eye).normalize();
+        let view = s.camera().view_dir_at(f.projector.anchor);
         let l = direction_axis(d0, view, right);
         assert!(l.dot(d0).abs() < 1e-12 && l.dot(view).abs() < 1e-12);
         let turned = d0.dot(d1).clamp(-1.0, 1.0).acos();
@@ -475,7 +475,28 @@ fn check_projector_line(s: &mut Session, all: &[usize], from: DVec2, to: DVec2) 
 
 #[test]
 fn drags_move_scale_turn_and_draw_projectors_for_every_selected_object() {
+    drags_in(open(default_scene(), Style::default(), EXTENT), false);
+}
+
+/// The same gestures in an orthographic view (`o`), where rays are
+/// parallel: picking, plane hits and the direction axis use the view
+/// direction, not the eye.
+#[test]
+fn drags_and_picking_work_in_an_orthographic_view() {
     let mut s = open(default_scene(), Style::default(), EXTENT);
+    let before = s.camera().frame_height();
+    key(&mut s, 'o');
+    assert!(s.camera().is_orthographic());
+    assert!(
+        (s.camera().frame_height() / before - 1.0).abs() < 1e-12,
+        "the switch keeps the framing"
+    );
+    assert_matches_reference(&mut s);
+    drags_in(s, true);
+}
+
+fn drags_in(mut s: Session, ortho: bool) {
+    assert_eq!(s.camera().is_orthographic(), ortho);
     let g = ids(&mut s);
     let big = largest(&g, 2);
     let (a, b) = (big[0], big[1]);
@@ -745,7 +766,7 @@ fn camera_gestures_orbit_pan_zoom_and_fit() {
     // After fitting, every object's box lies inside the image.
     let [w, h] = EXTENT;
     for o in &s.scene().objects {
-        for p in projtex::interact::camera_control::obb_corners(&o.obb) {
+        for p in o.obb.corners() {
             let q = s.project(p).unwrap();
             assert!(q.x > -1.0 && q.y > -1.0 && q.x < w as f64 && q.y < h as f64, "{q:?}");
         }

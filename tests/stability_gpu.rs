@@ -182,6 +182,7 @@ mod sweep {
             near: dist * 0.5,
             far: dist * 2.0,
             depth: DepthConvention::Reverse,
+            projection: projtex::camera::Projection::Perspective,
         };
         let job = RenderJob {
             validate: true,

@@ -16,10 +16,11 @@ use serde_json::json;
 use super::chart::{self, Chart, Scale, Series};
 use super::measure::{interleaved, Subject};
 use super::report;
-use crate::accuracy::{compare_gbuffer, supersampled_reference, ReferenceFrame};
+use crate::accuracy::{compare_gbuffer, image_error, supersampled_reference, ReferenceFrame, Supersampled};
+use crate::app::load_scene;
 use crate::camera::{default_camera, Orbit};
 use crate::gpu::{Device, Instance};
-use crate::render::settings::{CurveEval, IntensityFormat, OmegaEval, Origin, RenderSettings};
+use crate::render::settings::{CurveEval, IntensityFormat, OmegaEval, Origin, RenderSettings, SAMPLE_COUNTS};
 use crate::render::{FrameRequest, Renderer};
 use crate::scene::default_scene::default_scene;
 use crate::scene::Scene;
@@ -40,6 +41,13 @@ pub struct Args {
     /// Measured frames per configuration (after two warm-up frames).
     #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u32).range(1..))]
     pub frames: u32,
+    /// The model of the anti-aliasing rows [default: 2CylinderEngine from
+    /// the shared models].
+    #[arg(long)]
+    pub aa_scene: Option<PathBuf>,
+    /// Leave the anti-aliasing rows out.
+    #[arg(long)]
+    pub no_aa: bool,
 }
 
 /// Texel counts compared for baked ω and baked γ.
@@ -64,6 +72,9 @@ pub struct Row {
     pub gbuffer_gpu_ms: f64,
     pub frame_gpu_ms: f64,
     pub frame_wall_ms: f64,
+    /// RMS over the silhouette pixels (rows compared with a supersampled
+    /// reference).
+    pub silhouette_rms_255: Option<f64>,
 }
 
 /// What `--json` prints.
@@ -100,22 +111,39 @@ struct Config {
     scene: Scene,
     style: Style,
     settings: RenderSettings,
-    /// Compared with the supersampled reference through the output image.
-    supersampled: bool,
+    compare: Compare,
 }
 
-fn configs(extent: [u32; 2]) -> Vec<Config> {
+/// What a configuration's frame is measured against.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Compare {
+    /// The G-buffer, pixel by pixel, against the f64 reference.
+    Gbuffer,
+    /// The output image against [`References`]' image `k` (16 samples per
+    /// pixel). With the enhancement on, each reference pixel is darkened by
+    /// the frame's own enhancement factor.
+    Supersampled { k: usize, enhanced: bool },
+}
+
+/// The supersampled references: the built-in assembly with the bench
+/// style, then the anti-aliasing model with its default style.
+struct References(Vec<crate::accuracy::Supersampled>);
+
+fn configs(extent: [u32; 2], aa: Option<&Scene>) -> Vec<Config> {
     let base = RenderSettings::new(extent);
     let scene = default_scene();
     let mut v = Vec::new();
-    let mut add = |name: String, group, scene: &Scene, style: Style, settings: RenderSettings, supersampled| {
+    let mut add = |name: String, group, scene: &Scene, style: Style, settings: RenderSettings, supersampled: bool| {
         v.push(Config {
             name,
             group,
             scene: scene.clone(),
             style,
             settings,
-            supersampled,
+            compare: match supersampled {
+                true => Compare::Supersampled { k: 0, enhanced: false },
+                false => Compare::Gbuffer,
+            },
         });
     };
     add(
@@ -207,10 +235,35 @@ fn configs(extent: [u32; 2]) -> Vec<Config> {
         bench_style(128),
         RenderSettings {
             origin: Origin::World,
-            ..base
+            ..base.clone()
         },
         false,
     );
+    if let Some(model) = aa {
+        for enhanced in [false, true] {
+            for samples in SAMPLE_COUNTS {
+                let mut style = Style::default();
+                style.look.edges.enabled = enhanced;
+                style.look.unsharp.enabled = enhanced;
+                v.push(Config {
+                    name: format!(
+                        "{}: samples {samples}{}",
+                        model.name,
+                        if enhanced { ", edges + unsharp" } else { "" }
+                    ),
+                    group: "antialiasing",
+                    scene: model.clone(),
+                    style,
+                    settings: RenderSettings {
+                        samples,
+                        keep_factor: enhanced,
+                        ..base.clone()
+                    },
+                    compare: Compare::Supersampled { k: 1, enhanced },
+                });
+            }
+        }
+    }
     v
 }
 
@@ -222,7 +275,7 @@ const SUPERSAMPLE: u32 = 4;
 
 fn style_for(c: &Config) -> Style {
     let mut style = c.style.clone();
-    if c.supersampled {
+    if c.compare == (Compare::Supersampled { k: 0, enhanced: false }) {
         // Compared through the output image: the enhancement would change it.
         style.look.edges.enabled = false;
         style.look.unsharp.enabled = false;
@@ -237,45 +290,30 @@ pub fn run(args: &Args) -> Result<()> {
     let device = Device::new(instance, args.common.device.as_deref())?;
     let device_name = format!("{} ({})", device.name, device.driver);
 
-    // One supersampled reference (16 samples per pixel) for the MSAA pair.
-    let reference = {
-        let scene = default_scene();
-        let mut style = bench_style(128);
-        style.look.edges.enabled = false;
-        style.look.unsharp.enabled = false;
-        let resolved = style.resolve(&scene)?;
-        let camera = default_camera(&scene, aspect, Orbit::default());
-        let big = RenderSettings::new([extent[0] * SUPERSAMPLE, extent[1] * SUPERSAMPLE]);
-        let mut r =
-            Renderer::new(&device, &scene, &resolved, &style.look, big).context("the supersampled reference")?;
-        let out = r.render(
-            &scene,
-            &camera,
-            FrameRequest {
-                gbuffer: true,
-                ..Default::default()
-            },
-        )?;
-        let g = out.gbuffer.context("read back")?;
-        let frame = ReferenceFrame {
-            scene: &scene,
-            resolved: &resolved,
-            camera: &camera,
-            origin: r.origin(),
-            gbuffer: &g,
-        };
-        supersampled_reference(&frame, style.look.display.background[0], SUPERSAMPLE)
+    let aa_scene = match (args.no_aa, &args.aa_scene) {
+        (true, _) => None,
+        (false, Some(p)) => Some(load_scene(Some(p))?),
+        (false, None) => {
+            let p = super::models_dir().join(super::SHARED_MODELS[0]);
+            Some(load_scene(Some(&p)).with_context(|| format!("loading {} (set PROJTEX_MODELS)", p.display()))?)
+        }
     };
+    // Supersampled references (16 samples per pixel) for the MSAA pair and
+    // the anti-aliasing rows.
+    let mut references = References(vec![reference(&device, &default_scene(), bench_style(128), extent)?]);
+    if let Some(s) = &aa_scene {
+        references.0.push(reference(&device, s, Style::default(), extent)?);
+    }
 
     // Every configuration lives at once and frames are interleaved, so that
     // load drifting on a noisy machine hits all of them alike.
-    let configs = configs(extent);
+    let configs = configs(extent, aa_scene.as_ref());
     let mut subjects = Vec::with_capacity(configs.len());
     let mut resolved_sets = Vec::with_capacity(configs.len());
     for c in &configs {
         let style = style_for(c);
         let resolved = style.resolve(&c.scene)?;
-        let mut camera = default_camera(&c.scene, aspect, Orbit::default());
+        let mut camera = default_camera(&c.scene.bounds(), aspect, Orbit::default());
         camera.depth = c.settings.depth;
         let renderer = Renderer::new(&device, &c.scene, &resolved, &style.look, c.settings.clone())
             .with_context(|| format!("configuration {:?}", c.name))?;
@@ -294,21 +332,25 @@ pub fn run(args: &Args) -> Result<()> {
         .zip(&mut subjects)
         .zip(resolved_sets.iter().zip(&timings))
     {
-        let req = FrameRequest {
-            gbuffer: !c.supersampled,
-            output: c.supersampled,
-            ..Default::default()
+        let req = match c.compare {
+            Compare::Gbuffer => FrameRequest {
+                gbuffer: true,
+                ..Default::default()
+            },
+            Compare::Supersampled { enhanced, .. } => FrameRequest {
+                output: true,
+                enhance: enhanced,
+                ..Default::default()
+            },
         };
         let out = s.renderer.render(&c.scene, &s.camera, req)?;
-        let (max_error, rms_error, stiff, compared) = if c.supersampled {
+        let mut silhouette = None;
+        let (max_error, rms_error, stiff, compared) = if let Compare::Supersampled { k, .. } = c.compare {
             let img = out.image.context("read back")?;
-            let (mut max, mut sq) = (0.0f64, 0.0);
-            for (px, reference) in img.pixels().zip(&reference) {
-                let e = (px.0[0] as f64 / 255.0 - reference).abs();
-                max = max.max(e);
-                sq += e * e;
-            }
-            (max, (sq / reference.len() as f64).sqrt(), 0, reference.len())
+            let reference = &references.0[k];
+            let e = image_error(&img, reference, out.enhance.as_deref());
+            silhouette = Some(e.silhouette_rms * 255.0);
+            (e.max, e.rms, 0, reference.values.len())
         } else {
             let g = out.gbuffer.context("read back")?;
             let frame = ReferenceFrame {
@@ -331,6 +373,7 @@ pub fn run(args: &Args) -> Result<()> {
             gbuffer_gpu_ms: t.median_gbuffer(),
             frame_gpu_ms: t.median_frame_gpu(),
             frame_wall_ms: t.median_wall(),
+            silhouette_rms_255: silhouette,
         });
     }
     drop(subjects);
@@ -353,7 +396,7 @@ fn report(args: &Args, rows: &[Row], device: &str, extent: [u32; 2]) -> Result<(
             extent[0], extent[1], args.frames
         );
         println!(
-            "(the two MSAA rows run without the enhancement pass and are compared through the 8-bit output image)"
+            "(the MSAA and anti-aliasing rows are compared through the 8-bit output image with 16 samples per pixel, box-filtered; with edges + unsharp the reference is darkened by the frame's own factor)"
         );
         print!("{}", report::table(rows)?);
     }
@@ -364,6 +407,39 @@ fn report(args: &Args, rows: &[Row], device: &str, extent: [u32; 2]) -> Result<(
         chart::save_svg(path, &[plot(rows, extent)], 1, (1400, 900))?;
     }
     Ok(())
+}
+
+/// The 16-sample reference of a scene at the default view: its G-buffer at
+/// 4× the size in each direction, each sample's f64 value, box-filtered.
+fn reference(
+    device: &std::sync::Arc<Device>,
+    scene: &Scene,
+    mut style: Style,
+    extent: [u32; 2],
+) -> Result<Supersampled> {
+    style.look.edges.enabled = false;
+    style.look.unsharp.enabled = false;
+    let resolved = style.resolve(scene)?;
+    let camera = default_camera(&scene.bounds(), extent[0] as f64 / extent[1] as f64, Orbit::default());
+    let big = RenderSettings::new([extent[0] * SUPERSAMPLE, extent[1] * SUPERSAMPLE]);
+    let mut r = Renderer::new(device, scene, &resolved, &style.look, big).context("the supersampled reference")?;
+    let req = FrameRequest {
+        gbuffer: true,
+        ..Default::default()
+    };
+    let g = r.render(scene, &camera, req)?.gbuffer.context("read back")?;
+    let frame = ReferenceFrame {
+        scene,
+        resolved: &resolved,
+        camera: &camera,
+        origin: r.origin(),
+        gbuffer: &g,
+    };
+    Ok(supersampled_reference(
+        &frame,
+        style.look.display.background[0],
+        SUPERSAMPLE,
+    ))
 }
 
 /// Max error (log) against GPU frame time, one series per group and a

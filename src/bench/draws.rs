@@ -88,7 +88,7 @@ struct Report<'a> {
 /// One scene's three renderers, interleaved.
 fn measure(device: &std::sync::Arc<Device>, scene: &Scene, args: &Args) -> Result<Vec<Row>> {
     let extent = [args.width, args.height];
-    let camera = default_camera(scene, extent[0] as f64 / extent[1] as f64, Orbit::default());
+    let camera = default_camera(&scene.bounds(), extent[0] as f64 / extent[1] as f64, Orbit::default());
     let merged = scene.merged();
     let enhance = !args.no_enhance;
     let mut subjects = Vec::new();

@@ -121,7 +121,7 @@ pub fn run(args: &Args) -> Result<()> {
     let sets = datasets(args)?;
     let count = sets.len();
     for (d, scene) in sets.into_iter().enumerate() {
-        let camera = default_camera(&scene, aspect, Orbit::default());
+        let camera = default_camera(&scene.bounds(), aspect, Orbit::default());
         // (technique, enhance, scene, style, object feed) per configuration
         // of this dataset; "indirect" is the gradient drawn indirectly
         // whatever the object count (auto does so from its crossover).

@@ -8,7 +8,7 @@
 
 use glam::{DQuat, DVec2, DVec3, DVec4};
 
-use crate::camera::Camera;
+use crate::camera::{Camera, Projection};
 use crate::scene::Scene;
 
 /// A world-space ray; `dir` has unit length.
@@ -41,6 +41,13 @@ pub fn pixel_ray(cam: &Camera, size: [u32; 2], pos: DVec2) -> Ray {
     };
     let p = inv * DVec4::new(ndc_x, ndc_y, near_depth, 1.0);
     let on_near = p.truncate() / p.w;
+    if cam.is_orthographic() {
+        // Parallel rays, from the near plane (which may lie behind the eye).
+        return Ray {
+            origin: cam.eye + on_near,
+            dir: cam.basis().2,
+        };
+    }
     Ray {
         origin: cam.eye,
         dir: on_near.normalize(),
@@ -62,9 +69,8 @@ pub fn project(cam: &Camera, size: [u32; 2], world: DVec3) -> Option<DVec2> {
 
 /// The camera's right and up vectors (unit, orthogonal to the view).
 pub fn screen_axes(cam: &Camera) -> (DVec3, DVec3) {
-    let forward = (cam.target - cam.eye).normalize();
-    let right = forward.cross(cam.up).normalize_or(DVec3::X);
-    (right, right.cross(forward))
+    let (right, up, _) = cam.basis();
+    (right, up)
 }
 
 /// Turns the eye about the target: `yaw` about the camera's up axis,
@@ -90,8 +96,7 @@ pub fn orbit(cam: &Camera, yaw: f64, pitch: f64) -> Camera {
 /// Moves eye and target in the view plane so that points at the target's
 /// depth follow the cursor by `delta` pixels.
 pub fn pan(cam: &Camera, size: [u32; 2], delta: DVec2) -> Camera {
-    let dist = (cam.eye - cam.target).length();
-    let per_pixel = 2.0 * dist * (cam.fov_y * 0.5).tan() / size[1].max(1) as f64;
+    let per_pixel = cam.frame_height() / size[1].max(1) as f64;
     let (right, up) = screen_axes(cam);
     let shift = (up * delta.y - right * delta.x) * per_pixel;
     Camera {
@@ -101,13 +106,22 @@ pub fn pan(cam: &Camera, size: [u32; 2], delta: DVec2) -> Camera {
     }
 }
 
-/// Moves the eye towards the target: `factor` 2 halves the distance.
+/// Moves the eye towards the target: `factor` 2 halves the distance (an
+/// orthographic view halves its height and keeps the eye).
 pub fn zoom(cam: &Camera, factor: f64) -> Camera {
     let factor = if factor.is_finite() && factor > 0.0 {
         factor
     } else {
         1.0
     };
+    if let Projection::Orthographic { height } = cam.projection {
+        return Camera {
+            projection: Projection::Orthographic {
+                height: height / factor,
+            },
+            ..*cam
+        };
+    }
     Camera {
         eye: cam.target + (cam.eye - cam.target) / factor,
         ..*cam
@@ -122,34 +136,11 @@ pub fn fit(scene: &Scene, shown: &[bool], cam: &Camera, size: [u32; 2]) -> Camer
         .iter()
         .zip(shown.iter().chain(std::iter::repeat(&true)))
         .filter(|(_, &s)| s)
-        .flat_map(|(o, _)| obb_corners(&o.obb))
+        .flat_map(|(o, _)| o.obb.corners())
         .collect();
     let mut c = cam.fit_points(&corners, aspect(size));
     c.depth = cam.depth;
     c
-}
-
-pub fn obb_corners(obb: &crate::math::bounds::Obb) -> [DVec3; 8] {
-    std::array::from_fn(|k| {
-        let s = |bit: usize| if k & bit == 0 { -1.0 } else { 1.0 };
-        let h = obb.half_extents;
-        obb.centre + obb.axes[0] * (h.x * s(1)) + obb.axes[1] * (h.y * s(2)) + obb.axes[2] * (h.z * s(4))
-    })
-}
-
-/// Near and far planes after a camera move: the near plane in front of the
-/// scene's bounding sphere (nothing is clipped), the far plane behind it.
-pub fn update_clip(cam: &mut Camera, scene: &Scene) {
-    let dist = (cam.eye - cam.target).length();
-    let to_centre = (cam.eye - scene.aabb.centre()).length();
-    let r = scene.radius();
-    let nearest = to_centre - r;
-    cam.near = if nearest > 0.0 {
-        (nearest * 0.9).max(dist * 1e-4)
-    } else {
-        (dist * 1e-3).max(r * 1e-6)
-    };
-    cam.far = (to_centre + r) * 2.0;
 }
 
 #[cfg(test)]

@@ -58,8 +58,7 @@ pub struct Plane {
 }
 
 /// The reference plane through `anchor` (see the module docs).
-pub fn reference_plane(obb: &Obb, anchor: DVec3, eye: DVec3) -> Plane {
-    let view = (anchor - eye).normalize_or(DVec3::Z);
+pub fn reference_plane(obb: &Obb, anchor: DVec3, view: DVec3) -> Plane {
     let normal = obb
         .axes
         .iter()
@@ -156,16 +155,16 @@ mod tests {
     #[test]
     fn the_reference_plane_faces_the_viewer_most() {
         let o = obb();
-        let p = reference_plane(&o, DVec3::new(1.0, 0.0, 0.0), DVec3::new(1.0, 0.0, 10.0));
+        let p = reference_plane(&o, DVec3::new(1.0, 0.0, 0.0), DVec3::NEG_Z);
         assert_eq!(p.normal, DVec3::Z);
         assert_eq!(p.point, DVec3::new(1.0, 0.0, 0.0));
-        let p = reference_plane(&o, DVec3::ZERO, DVec3::new(10.0, 9.0, 1.0));
+        let p = reference_plane(&o, DVec3::ZERO, -DVec3::new(10.0, 9.0, 1.0).normalize());
         assert!((p.normal - o.axes[0]).length() < 1e-12);
         // However the viewer stands, the view meets the plane at >= 35°.
         for k in 0..200 {
             let a = k as f64 * 0.37;
             let eye = DVec3::new(a.cos() * (a * 0.3).cos(), a.sin() * (a * 0.3).cos(), (a * 0.3).sin()) * 5.0;
-            let p = reference_plane(&o, DVec3::ZERO, eye);
+            let p = reference_plane(&o, DVec3::ZERO, -eye.normalize());
             let cos = p.normal.dot(eye.normalize()).abs();
             assert!(cos >= 1.0 / 3f64.sqrt() - 1e-12, "{cos}");
         }

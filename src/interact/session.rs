@@ -15,8 +15,11 @@
 //! - right drag: orbit; middle drag: pan; wheel: zoom;
 //! - keys: `a`, `s`, `d`, `p` pick the anchor, scale, direction and
 //!   projector modes; `b`, `c`, `l` the box, circle and lasso tools; `f`
-//!   fits the view; Ctrl+Z undoes, Ctrl+Y and Ctrl+Shift+Z redo; Escape
-//!   cancels a drag.
+//!   fits the view; `o` switches between perspective and orthographic,
+//!   keeping the framing; `1` to `9` snap to the named views in
+//!   [`NAMED_VIEW_KEYS`]' order (front, back, right, left, top, bottom,
+//!   iso, dimetric, trimetric); Ctrl+Z undoes, Ctrl+Y and Ctrl+Shift+Z
+//!   redo; Escape cancels a drag.
 //!
 //! Edits touch only the edited objects' feature sets: their push
 //! constants are recomputed on the CPU, and a new curve or image goes into
@@ -38,7 +41,8 @@ use super::picking;
 use super::selection::{SelectionSet, StrokeTool};
 use crate::app::{RenderJob, RenderReport};
 use crate::bench::measure::FrameSeries;
-use crate::camera::{default_camera, Camera};
+use crate::camera::Camera;
+use crate::framing::{NamedView, ViewSpec};
 use crate::gpu::{Device, Instance, ValidationLog};
 use crate::look::{ObjectStyle, Resolved};
 use crate::render::renderer::UploadStats;
@@ -81,6 +85,8 @@ pub struct Session {
     resolved: Resolved,
     slots: TransferSlots,
     camera: Camera,
+    /// What `camera` came from (see [`Session::set_view`]).
+    view: ViewSpec,
     selection: SelectionSet,
     mode: Mode,
     tool: StrokeTool,
@@ -145,7 +151,7 @@ impl Session {
         job: &RenderJob,
     ) -> Result<Self> {
         let s = &job.settings;
-        if s.samples != 1 {
+        if job.samples.unwrap_or(s.samples) != 1 {
             bail!(
                 "interaction reads the object-id target, which multisampling makes unreadable: use 1 sample per pixel"
             );
@@ -161,18 +167,20 @@ impl Session {
         if job.no_unsharp {
             style.look.unsharp.enabled = false;
         }
+        if job.transparent {
+            style.look.display.transparent = true;
+        }
         let loaded = style.per_object(&scene)?;
         let loaded_background = style.look.display.background;
         let (resolved, slots) = resolve_with_spares(&style, &scene, &loaded)?;
         let mut selection = SelectionSet::default();
         check_ids(&scene, &job.selection.ids, "--highlight")?;
         selection.replace(&job.selection.ids, job.selection.reference);
-        let [w, h] = s.extent;
-        let camera = job.camera.unwrap_or_else(|| {
-            let mut c = default_camera(&scene, w as f64 / h.max(1) as f64, job.orbit);
-            c.depth = s.depth;
-            c
-        });
+        let camera = crate::app::initial_camera(&scene, &style, job);
+        let view = match job.camera {
+            Some(c) => ViewSpec::of_camera(&c, &scene.bounds(), s.extent[0] as f64 / s.extent[1].max(1) as f64),
+            None => crate::app::view_of(&style, job),
+        };
         let settings = RenderSettings {
             selection: selection.to_display(),
             label_objects: validation.is_some(),
@@ -190,6 +198,7 @@ impl Session {
             resolved,
             slots,
             camera,
+            view,
             selection,
             mode: Mode::default(),
             tool: StrokeTool::default(),
@@ -238,7 +247,27 @@ impl Session {
             depth: self.settings.depth,
             ..camera
         };
+        self.view = ViewSpec::of_camera(&self.camera, &self.scene.bounds(), self.aspect());
         self.ids_stale = true;
+    }
+
+    /// The view the camera came from, as Save writes it.
+    pub fn view(&self) -> ViewSpec {
+        self.view
+    }
+
+    /// Moves the camera to a view. The camera is always the one this view
+    /// gives, so that `render --style` with the saved view draws the same
+    /// image.
+    pub fn set_view(&mut self, view: ViewSpec) {
+        self.view = view;
+        self.camera = view.camera(&self.scene.bounds(), self.aspect(), self.settings.depth);
+        self.ids_stale = true;
+    }
+
+    fn aspect(&self) -> f64 {
+        let [w, h] = self.settings.extent;
+        w as f64 / h.max(1) as f64
     }
 
     pub fn extent(&self) -> [u32; 2] {
@@ -350,10 +379,9 @@ impl Session {
         }
     }
 
-    fn move_camera(&mut self, mut cam: Camera) {
-        camera_control::update_clip(&mut cam, &self.scene);
-        self.camera = cam;
-        self.ids_stale = true;
+    /// A gesture's camera, as the view that gives it.
+    fn move_camera(&mut self, cam: Camera) {
+        self.set_view(ViewSpec::of_camera(&cam, &self.scene.bounds(), self.aspect()));
     }
 
     fn key(&mut self, key: Key, m: Modifiers) -> Result<()> {
@@ -371,6 +399,15 @@ impl Session {
                     'c' => self.tool = StrokeTool::Circle,
                     'l' => self.tool = StrokeTool::Lasso,
                     'f' => return self.step(&Step::Fit),
+                    // The projection switches with the framing kept.
+                    'o' => {
+                        let ortho = !self.camera.is_orthographic();
+                        self.move_camera(self.camera.with_projection(ortho));
+                    }
+                    '1'..='9' => {
+                        let v = NAMED_VIEW_KEYS[c as usize - '1' as usize];
+                        self.set_view(self.view.overridden(Some(v.orbit()), None));
+                    }
                     _ => {}
                 }
                 Ok(())
@@ -441,16 +478,12 @@ impl Session {
             }
             Step::Fit => {
                 let shown: Vec<bool> = self.resolved.features.iter().map(|f| f.visible).collect();
-                self.camera = camera_control::fit(&self.scene, &shown, &self.camera, self.settings.extent);
-                self.ids_stale = true;
+                let fitted = camera_control::fit(&self.scene, &shown, &self.camera, self.settings.extent);
+                self.move_camera(fitted);
                 Ok(())
             }
             Step::Camera(orbit) => {
-                let [w, h] = self.settings.extent;
-                let mut c = default_camera(&self.scene, w as f64 / h.max(1) as f64, *orbit);
-                c.depth = self.settings.depth;
-                self.camera = c;
-                self.ids_stale = true;
+                self.set_view(self.view.overridden(Some(*orbit), None));
                 Ok(())
             }
             Step::Undo => self.undo(),
@@ -617,6 +650,7 @@ impl Session {
     /// settings changed, an override by index with all of its settings.
     pub fn edited_style(&self) -> Style {
         let mut s = self.original.clone();
+        s.view = Some(self.view);
         // Levels that no file sets are chosen against the background, so a
         // new background gives the saved file other levels than the session
         // shows; those objects are written as overrides too.
@@ -711,6 +745,19 @@ impl Session {
 
 /// What the style reader checks and the feature-set resolution does not
 /// (a patch built in code skips the reader).
+/// The named view each of the keys 1 to 9 snaps to.
+pub const NAMED_VIEW_KEYS: [NamedView; 9] = [
+    NamedView::Front,
+    NamedView::Back,
+    NamedView::Right,
+    NamedView::Left,
+    NamedView::Top,
+    NamedView::Bottom,
+    NamedView::Iso,
+    NamedView::Dimetric,
+    NamedView::Trimetric,
+];
+
 fn check_patch(p: &ObjectStyle) -> Result<()> {
     match &p.transfer {
         Some(TransferFn::Curve { points, .. }) => {

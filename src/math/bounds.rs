@@ -143,6 +143,16 @@ pub struct Obb {
 }
 
 impl Obb {
+    /// The eight corners; bit 0, 1, 2 of the index picks the sign along
+    /// axes 0, 1, 2.
+    pub fn corners(&self) -> [DVec3; 8] {
+        std::array::from_fn(|k| {
+            let s = |bit: usize| if k & bit == 0 { -1.0 } else { 1.0 };
+            let h = self.half_extents;
+            self.centre + self.axes[0] * (h.x * s(1)) + self.axes[1] * (h.y * s(2)) + self.axes[2] * (h.z * s(4))
+        })
+    }
+
     /// The default box: the hull-based search.
     pub fn fit(points: &[DVec3]) -> Self {
         Self::fit_with(points, ObbMethod::Search)

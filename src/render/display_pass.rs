@@ -156,7 +156,7 @@ impl DisplayPass {
         let bg = settings.background.map(|c| c as f32);
         let hl = settings.highlight.map(|c| c as f32);
         let push = DisplayPush {
-            background: [bg[0], bg[1], bg[2], 1.0],
+            background: [bg[0], bg[1], bg[2], if settings.transparent { 0.0 } else { 1.0 }],
             highlight: [hl[0], hl[1], hl[2], 0.5],
             size: targets.extent,
             reference,

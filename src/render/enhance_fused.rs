@@ -277,10 +277,7 @@ impl RowsBlur {
             axis: [1, 0],
             sigma: unsharp.sigma as f32,
             radius: blur_radius(unsharp.sigma),
-            w_scale: depth.w_scale,
-            w_bias: depth.w_bias,
-            far: depth.far,
-            inv_scale: depth.inv_scale,
+            depth,
         };
         ctx.transition(&targets.depth, Access::ComputeSampled);
         // The previous frame's composite read the buffer.

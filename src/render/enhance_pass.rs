@@ -238,10 +238,7 @@ impl Blur {
             axis: [1, 0],
             sigma,
             radius: (3.0 * sigma).ceil() as i32,
-            w_scale: depth.w_scale,
-            w_bias: depth.w_bias,
-            far: depth.far,
-            inv_scale: depth.inv_scale,
+            depth,
         };
         // Depth to horizontal, then horizontal to vertical.
         let passes = [

@@ -102,10 +102,7 @@ pub struct BlurPush {
     pub axis: [i32; 2],
     pub sigma: f32,
     pub radius: i32,
-    pub w_scale: f32,
-    pub w_bias: f32,
-    pub far: f32,
-    pub inv_scale: f32,
+    pub depth: DepthFrame,
 }
 
 /// Depth in the view and scene terms the shaders need: a member of the
@@ -113,12 +110,16 @@ pub struct BlurPush {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct DepthFrame {
-    /// 1 / distance = depth · w_scale + w_bias (see shaders/depth.glsl).
+    /// w = depth · w_scale + w_bias, 1 / distance in perspective (see
+    /// shaders/depth.glsl).
     pub w_scale: f32,
     pub w_bias: f32,
     /// Distance at which background pixels are placed for the blur.
     pub far: f32,
     pub inv_scale: f32,
+    /// An orthographic view's D (`Camera::orthographic_distance`); 0 in
+    /// perspective.
+    pub ortho_distance: f32,
 }
 
 /// The edge test's and the unsharp mask's settings, as both forms of the
@@ -201,15 +202,15 @@ const _: () = {
     assert!(offset_of!(TextureRecord, amount) == 8);
     assert!(offset_of!(TextureRecord, layer) == 12);
     assert!(offset_of!(TextureRecord, rotation) == 16);
-    assert!(size_of::<BlurPush>() == 40);
-    assert!(size_of::<EnhancePush>() == 44);
+    assert!(size_of::<BlurPush>() == 44);
+    assert!(size_of::<EnhancePush>() == 48);
     assert!(size_of::<DisplayPush>() == 48);
     assert!(offset_of!(DisplayPush, size) == 32);
     assert!(offset_of!(DisplayPush, reference) == 40);
     assert!(offset_of!(DisplayPush, selection_words) == 44);
-    assert!(size_of::<FusedPush>() == 92);
+    assert!(size_of::<FusedPush>() == 96);
     assert!(size_of::<FusedPush>() <= MAX_PUSH_CONSTANT_BYTES);
     assert!(offset_of!(FusedPush, params) == 48);
-    assert!(size_of::<EnhanceParams>() == 36);
-    assert!(offset_of!(FusedPush, radius) == 88);
+    assert!(size_of::<EnhanceParams>() == 40);
+    assert!(offset_of!(FusedPush, radius) == 92);
 };

@@ -177,11 +177,16 @@ fn object_push(id: u32, f: &FeatureSet, m: &ShadeMode, origin: DVec3) -> ObjectP
 fn camera_uniform(camera: &Camera, origin: DVec3, extent: [u32; 2]) -> CameraUniform {
     let aspect = extent[0] as f64 / extent[1] as f64;
     let vp = camera.view_projection(origin, aspect);
-    let eye = (camera.eye - origin).as_vec3();
+    // An orthographic view has its eye at infinity: the direction to it.
+    let eye = match camera.is_orthographic() {
+        true => (-camera.basis().2).extend(0.0),
+        false => (camera.eye - origin).extend(1.0),
+    }
+    .as_vec4();
     let l = key_light((camera.eye - camera.target).normalize_or(DVec3::Z), camera.up).as_vec3();
     CameraUniform {
         view_proj: vp.as_mat4().to_cols_array_2d(),
-        eye: [eye.x, eye.y, eye.z, 1.0],
+        eye: eye.to_array(),
         light: [l.x, l.y, l.z, 0.0],
         params: [camera.near as f32, extent[0] as f32, extent[1] as f32, 0.0],
     }
@@ -222,6 +227,7 @@ fn depth_frame(scene: &Scene, camera: &Camera) -> DepthFrame {
         w_bias: w_bias as f32,
         far: ((camera.eye - scene.centre).length() + scene.radius()) as f32,
         inv_scale: (1.0 / scene.radius()) as f32,
+        ortho_distance: camera.orthographic_distance() as f32,
     }
 }
 

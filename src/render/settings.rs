@@ -168,6 +168,29 @@ impl ObjectFeed {
     }
 }
 
+/// The samples per pixel a frame can have: 1 (no anti-aliasing) or 4×
+/// MSAA, which lavapipe and every Vulkan device support for the G-buffer's
+/// formats (`bench accuracy` measures both against 16 samples).
+pub const SAMPLE_COUNTS: [u32; 2] = [1, 4];
+
+/// What `projtex render` uses without `--samples` or a style's
+/// `display.samples`. The goal is the cheapest count that meets RMS ≤ 1/255
+/// over all pixels and ≤ 12/255 over silhouette pixels against 16 samples
+/// (2CylinderEngine at 640×480, `bench accuracy`). 4× MSAA comes to 1.35
+/// and 13.0, so no count here meets it yet, and the window, which must
+/// show what `render --style` draws, renders 1 sample: 1 stays the default
+/// until both change.
+pub const DEFAULT_SAMPLES: u32 = 1;
+
+/// A sample count that [`SAMPLE_COUNTS`] holds.
+pub fn check_samples(n: u64) -> Result<u32, String> {
+    SAMPLE_COUNTS
+        .iter()
+        .copied()
+        .find(|&s| s as u64 == n)
+        .ok_or_else(|| format!("{n} samples per pixel: expected 1 or 4"))
+}
+
 /// What positions are stored relative to on the GPU.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Origin {

@@ -136,4 +136,15 @@ impl Scene {
     pub fn radius(&self) -> f64 {
         (self.aabb.size().length() * 0.5).max(1e-30)
     }
+
+    /// What a default framing needs: the bounding sphere, the up axis and
+    /// the corners of every object's oriented box.
+    pub fn bounds(&self) -> crate::camera::Bounds {
+        crate::camera::Bounds {
+            centre: self.aabb.centre(),
+            radius: self.radius(),
+            up: self.up,
+            points: self.objects.iter().flat_map(|o| o.obb.corners()).collect(),
+        }
+    }
 }

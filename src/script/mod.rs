@@ -324,8 +324,8 @@ mod tests {
             "script.json: events[0] (drag): path[1][1]: expected a finite number, got null"
         );
         assert_eq!(
-            one(json!({"type": "camera", "elevation": 90})),
-            "script.json: events[0] (camera): elevation 90 is out of range: expected strictly between -90 and 90 degrees"
+            one(json!({"type": "camera", "elevation": 90.5})),
+            "script.json: events[0] (camera): elevation 90.5 is out of range: expected -90 to 90 degrees"
         );
         assert_eq!(
             one(json!({"type": "key", "key": "a", "modifiers": ["hyper"]})),

@@ -619,14 +619,6 @@ pub struct UnsharpEntry {
     pub lambda: Option<Checked<Lambda>>,
 }
 
-#[skip_serializing_none]
-#[derive(Debug, Default, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct DisplayEntry {
-    pub background: Option<Array<Checked<Unit>, 3>>,
-    pub highlight: Option<Array<Checked<Unit>, 3>>,
-}
-
 /// Texels per transfer layer, in [`Look::TRANSFER_TEXELS`].
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Texels(pub u32);
@@ -655,8 +647,9 @@ pub struct StyleFile {
     #[serde(default)]
     pub objects: Vec<Obj<ObjectEntry>>,
     pub enhance: Option<Obj<EnhanceEntry>>,
-    pub display: Option<Obj<DisplayEntry>>,
+    pub display: Option<Obj<super::display::DisplayEntry>>,
     pub transfer_texels: Option<Texels>,
+    pub view: Option<Obj<super::view::ViewEntry>>,
 }
 
 impl StyleFile {
@@ -708,15 +701,13 @@ impl StyleFile {
             take(&mut s.lambda, u.lambda.map(|x| x.0));
         }
         if let Some(Obj(d)) = self.display {
-            if let Some(c) = d.background {
-                look.display.background = c.values();
-            }
-            if let Some(c) = d.highlight {
-                look.display.highlight = c.values();
-            }
+            d.apply(&mut look.display);
         }
         if let Some(Texels(n)) = self.transfer_texels {
             look.transfer_texels = n;
+        }
+        if let Some(Obj(v)) = self.view {
+            style.view = Some(v.into_spec().map_err(|e| err(e.under("view")))?);
         }
         Ok(style)
     }

@@ -30,7 +30,8 @@
 //!     "unsharp": { "enabled": true, "sigma": 3.0, "lambda": 6.0 }
 //!   },
 //!   "display": { "background": [1, 1, 1], "highlight": [1.0, 0.55, 0.1] },
-//!   "transfer_texels": 128
+//!   "transfer_texels": 128,
+//!   "view": { "projection": "orthographic", "named": "iso" }
 //! }
 //! ```
 
@@ -44,9 +45,11 @@ use crate::shading::ShadingModel;
 use crate::transfer::TransferFn;
 
 pub mod contrast;
+pub mod display;
 pub mod format;
 pub mod resolve;
 pub mod values;
+pub mod view;
 mod writer;
 
 pub use contrast::Contrast;
@@ -90,6 +93,8 @@ pub struct Style {
     /// Each with the path of its selector in the file, for errors.
     pub overrides: Vec<(Selector, ObjectStyle, String)>,
     pub look: Look,
+    /// The saved view; `None`: the default framing.
+    pub view: Option<crate::framing::ViewSpec>,
 }
 
 impl Default for Style {
@@ -117,6 +122,7 @@ impl Default for Style {
             },
             overrides: Vec::new(),
             look: Look::default(),
+            view: None,
         }
     }
 }

@@ -8,8 +8,8 @@ use serde::Serialize;
 use serde_json::ser::Formatter;
 
 use super::format::{
-    ContoursEntry, Curve, DefaultsEntry, Direction, DisplayEntry, EdgesEntry, EnhanceEntry, GradientEntry, ObjectEntry,
-    Patch, ProjectorEntry, Stops, StyleFile, Texels, TextureEntry, TransferEntry, TransferTable, UnsharpEntry,
+    ContoursEntry, Curve, DefaultsEntry, Direction, EdgesEntry, EnhanceEntry, GradientEntry, ObjectEntry, Patch,
+    ProjectorEntry, Stops, StyleFile, Texels, TextureEntry, TransferEntry, TransferTable, UnsharpEntry,
 };
 use super::values::{Array, Checked, Count, Finite, Name, Obj};
 use super::{Selector, Style};
@@ -49,11 +49,9 @@ impl Style {
                     lambda: Some(Checked::of(u.lambda)),
                 })),
             })),
-            display: Some(Obj(DisplayEntry {
-                background: Some(Array::of(d.background, Checked::of)),
-                highlight: Some(Array::of(d.highlight, Checked::of)),
-            })),
+            display: Some(Obj(super::display::DisplayEntry::of(d))),
             transfer_texels: Some(Texels(look.transfer_texels)),
+            view: self.view.as_ref().map(|v| Obj(super::view::ViewEntry::of_spec(v))),
         }
     }
 

@@ -24,6 +24,8 @@ use super::present::{Drawn, Presenter, SceneImage, UiFrame};
 use super::status::{trace_line, FrameStats, Layout};
 use super::{winit_map, ViewArgs};
 use crate::app::{load_scene_segmented, RenderJob};
+use crate::camera::Orbit;
+use crate::framing::ProjectionKind;
 use crate::gpu::barrier::Access;
 use crate::gpu::surface::Surface;
 use crate::gpu::{Device, Instance, ValidationLog};
@@ -185,8 +187,13 @@ fn new_session(
     scene: Scene,
     style: Style,
     extent: [u32; 2],
+    view: (Option<Orbit>, Option<ProjectionKind>),
 ) -> Result<Session> {
-    let job = RenderJob::new([extent[0].max(1), extent[1].max(1)]);
+    let job = RenderJob {
+        orbit: view.0,
+        projection: view.1,
+        ..RenderJob::new([extent[0].max(1), extent[1].max(1)])
+    };
     Session::with_device(device.clone(), validation, scene, style, &job)
 }
 
@@ -228,11 +235,25 @@ impl Live {
                 default_scene()
             }
         };
-        let session = match new_session(&device, validation.clone(), scene, style, extent) {
+        let session = match new_session(
+            &device,
+            validation.clone(),
+            scene,
+            style,
+            extent,
+            (args.orbit, args.projection),
+        ) {
             Ok(s) => s,
             Err(e) => {
                 message = Some(format!("{e:#}; showing the built-in assembly"));
-                new_session(&device, validation.clone(), default_scene(), Style::default(), extent)?
+                new_session(
+                    &device,
+                    validation.clone(),
+                    default_scene(),
+                    Style::default(),
+                    extent,
+                    (args.orbit, args.projection),
+                )?
             }
         };
         if let Some(m) = &message {
@@ -446,7 +467,14 @@ impl Live {
         let opened = load_scene_segmented(Some(path), self.segment).and_then(|scene| {
             self.presenter.wait_frames()?;
             let extent = [self.layout.image[2], self.layout.image[3]];
-            new_session(&self.device, self.validation.clone(), scene, Style::default(), extent)
+            new_session(
+                &self.device,
+                self.validation.clone(),
+                scene,
+                Style::default(),
+                extent,
+                (None, None),
+            )
         });
         match opened {
             Ok(s) => {

@@ -40,6 +40,10 @@ pub struct ViewArgs {
     pub validate: bool,
     /// `--segment`: split objects after loading (opened files too).
     pub segment: Option<crate::scene::segment::Mode>,
+    /// `--camera` or `--view`: the start-up direction and zoom.
+    pub orbit: Option<crate::camera::Orbit>,
+    /// `--projection`: the start-up projection.
+    pub projection: Option<crate::framing::ProjectionKind>,
 }
 
 /// Opens the window and runs until it is closed. Exit codes: 0, 1 without

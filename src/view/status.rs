@@ -81,6 +81,7 @@ pub fn trace_line(
 ) -> String {
     let sel = session.selection();
     let (errors, warnings) = session.validation().map_or((0, 0), |l| (l.errors(), l.warnings()));
+    let view = session.view();
     let v = json!({
         "frame": stats.frames,
         "scene_frames": stats.scene_frames,
@@ -91,6 +92,14 @@ pub fn trace_line(
         "focused": focused,
         "scene": session.scene().name,
         "mode": session.mode().name(),
+        "view": {
+            "projection": view.projection.name(),
+            "azimuth": view.orbit.azimuth_deg,
+            "elevation": view.orbit.elevation_deg,
+            "zoom": view.orbit.zoom,
+            "target": view.target.map(|t| t.to_array()),
+            "height": session.camera().frame_height(),
+        },
         "tool": session.tool().name(),
         "selection": sel.ids(),
         "reference": sel.reference(),

@@ -286,6 +286,97 @@ fn keys_panel_edit_undo_and_save_that_render_reproduces() {
     std::fs::remove_dir_all(&d).ok();
 }
 
+/// Drags with a button from one point to another in small steps.
+fn button_drag(v: &View<'_>, button: &str, from: [u32; 2], to: [u32; 2]) {
+    v.move_to(from[0], from[1]);
+    v.xdotool(&["mousedown", button]);
+    for k in 1..=8 {
+        let x = from[0] as f64 + (to[0] as f64 - from[0] as f64) * k as f64 / 8.0;
+        let y = from[1] as f64 + (to[1] as f64 - from[1] as f64) * k as f64 / 8.0;
+        v.move_to(x as u32, y as u32);
+        std::thread::sleep(Duration::from_millis(30));
+    }
+    v.xdotool(&["mouseup", button]);
+}
+
+/// An orbit (right drag) and a pan (middle drag), then Ctrl+S: the saved
+/// style keeps the view, and `render --style` at the image's size draws
+/// the image the idle window shows. Then `o` switches to orthographic with
+/// the framing kept, a named-view key snaps to the top view, and that view
+/// saves and renders alike too.
+#[test]
+fn orbit_pan_projection_and_named_views_save_a_view_that_render_reproduces() {
+    let Some(x) = Xvfb::start() else { return };
+    let d = temp_dir("view");
+    let style = d.join("view.json");
+    let mut v = View::start(
+        &x,
+        &d,
+        &["--width", "800", "--height", "600", "--style", style.to_str().unwrap()],
+    );
+    v.settle(Duration::from_millis(300));
+    let t0 = v.last();
+    let size = image_size(&t0);
+    let c = [size[0] / 2, size[1] / 2];
+    v.act(
+        "an orbit",
+        |v| button_drag(v, "3", c, [c[0] + 60, c[1] + 25]),
+        |t| t["view"]["azimuth"] != t0["view"]["azimuth"],
+    );
+    let t1 = v.last();
+    v.act(
+        "a pan",
+        |v| button_drag(v, "2", c, [c[0] - 40, c[1] + 30]),
+        |t| t["view"]["target"] != t1["view"]["target"],
+    );
+    // A named view frames the model: its saved view has no target.
+    let save_and_compare = |v: &mut View<'_>, what: &str, panned: bool| {
+        let _ = std::fs::remove_file(&style);
+        v.move_to(c[0], 2);
+        v.key("ctrl+s");
+        let t = std::time::Instant::now();
+        while !style.exists() {
+            assert!(t.elapsed() < harness::PATIENCE, "{what}: the style was not saved");
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        v.settle(Duration::from_millis(500));
+        let shown = image_area(&v.screenshot(), &v.last());
+        let saved: Value = serde_json::from_str(&std::fs::read_to_string(&style).unwrap()).unwrap();
+        assert_eq!(
+            saved["view"]["target"].is_array(),
+            panned,
+            "{what}: the view is saved: {saved}"
+        );
+        let rendered = app::render(&RenderJob {
+            style: Some(style.clone()),
+            ..RenderJob::new(size)
+        })
+        .unwrap();
+        assert_same(what, &shown, &rgb(&rendered.image));
+        saved
+    };
+    let saved = save_and_compare(&mut v, "orbit + pan against render --style", true);
+    assert_eq!(saved["view"]["projection"], "perspective");
+
+    let h = v.last()["view"]["height"].as_f64().unwrap();
+    v.act("key o", |v| v.key("o"), |t| t["view"]["projection"] == "orthographic");
+    let h_ortho = v.last()["view"]["height"].as_f64().unwrap();
+    assert!(
+        (h_ortho / h - 1.0).abs() < 1e-9,
+        "the switch keeps the framing: {h} → {h_ortho}"
+    );
+    let saved = save_and_compare(&mut v, "orthographic against render --style", true);
+    assert_eq!(saved["view"]["projection"], "orthographic");
+
+    v.act("key 5 (top)", |v| v.key("5"), |t| t["view"]["elevation"] == 90.0);
+    assert_eq!(v.last()["view"]["projection"], "orthographic");
+    let saved = save_and_compare(&mut v, "the top view against render --style", false);
+    assert_eq!(saved["view"]["elevation"], 90);
+    let (status, err) = v.quit();
+    assert!(status.success(), "{err}");
+    std::fs::remove_dir_all(&d).ok();
+}
+
 #[test]
 fn resize_minimise_and_restore_stay_alive_and_validation_clean() {
     let Some(x) = Xvfb::start() else { return };

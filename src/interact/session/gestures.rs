@@ -254,7 +254,7 @@ impl Session {
         let before: Vec<ObjectStyle> = objects.iter().map(|&k| self.per_object[k].clone()).collect();
         let pr = features[reference].projector;
         let obj = &self.scene.objects[objects[reference]];
-        let plane = manip::reference_plane(&obj.obb, pr.anchor, self.camera.eye);
+        let plane = manip::reference_plane(&obj.obb, pr.anchor, self.camera.view_dir_at(pr.anchor));
         let size = self.settings.extent;
         let first_hit = manip::intersect(&pixel_ray(&self.camera, size, start), &plane);
         let along = manip::screen_direction(
@@ -331,7 +331,7 @@ impl Session {
                 pairs
                     .map(|(&k, (st, f))| {
                         let pr = &f.projector;
-                        let view = (pr.anchor - self.camera.eye).normalize_or(DVec3::Z);
+                        let view = self.camera.view_dir_at(pr.anchor);
                         let l = manip::direction_axis(pr.direction, view, right);
                         let turned = ObjectStyle {
                             direction: Some(DirectionSource::Fixed(manip::rotate(pr.direction, l, angle))),

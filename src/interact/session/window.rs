@@ -57,6 +57,9 @@ impl Session {
         // uploaded by the new renderer with the rest.
         self.replace_renderer(renderer);
         self.settings = settings;
+        // A view's zoom is relative to the fit at its aspect: the same
+        // camera at the new aspect is another view.
+        self.set_camera(self.camera);
         Ok(())
     }
 
