@@ -56,12 +56,13 @@ $p render "$engine" --style docs/beyond/bands-engine.json --legend --legend-unit
 $p render "$engine" --style docs/beyond/bands-plain.json --out docs/beyond/bands-plain.png
 
 # README "Views, projections and figures": the named views in orthographic,
-# the isometric view in perspective, with 4× MSAA, and transparent over blue.
+# the isometric view in perspective without and with anti-aliasing, and
+# transparent over blue.
 for v in front right top iso dimetric trimetric; do
   $p render --view "$v" --projection orthographic --width 320 --height 240 --out "docs/views/$v.png"
 done
-$p render --view iso --width 320 --height 240 --out docs/views/iso-perspective.png
-$p render --view iso --samples 4 --width 320 --height 240 --out docs/views/iso-msaa.png
-$p render --view iso --transparent --samples 4 --width 320 --height 240 --out docs/views/iso-transparent.png
+$p render --view iso --samples 1 --width 320 --height 240 --out docs/views/iso-perspective.png
+$p render --view iso --width 320 --height 240 --out docs/views/iso-aa.png
+$p render --view iso --transparent --width 320 --height 240 --out docs/views/iso-transparent.png
 convert docs/views/iso-transparent.png -background '#3a6ea5' -flatten docs/views/transparent-over-blue.png
 rm docs/views/iso-transparent.png

@@ -39,15 +39,26 @@ void main() {
     factor = imageLoad(factor_image, at).r;
 #endif
     vec4 sum = vec4(0.0);
-    // The third argument is the sample index for a multisampled texture
-    // and the mip level otherwise.
-    for (int s = 0; s < SAMPLES; s++) {
-#ifdef COLOR
-        vec3 intensity = texelFetch(intensity_texture, at, s).rgb;
+    // With supersampling each pixel is a stride × stride block of texels.
+#ifdef MSAA
+    int stride = textureSize(id_texture).x / int(pc.size.x);
 #else
-        vec3 intensity = vec3(texelFetch(intensity_texture, at, s).r);
+    int stride = textureSize(id_texture, 0).x / int(pc.size.x);
 #endif
-        sum += premultiplied(texelFetch(id_texture, at, s).r, intensity, factor);
+    for (int j = 0; j < stride; j++) {
+        for (int i = 0; i < stride; i++) {
+            ivec2 t = at * stride + ivec2(i, j);
+            // The third argument is the sample index for a multisampled
+            // texture and the mip level otherwise.
+            for (int s = 0; s < SAMPLES; s++) {
+#ifdef COLOR
+                vec3 intensity = texelFetch(intensity_texture, t, s).rgb;
+#else
+                vec3 intensity = vec3(texelFetch(intensity_texture, t, s).r);
+#endif
+                sum += premultiplied(texelFetch(id_texture, t, s).r, intensity, factor);
+            }
+        }
     }
-    imageStore(output_image, at, straight(sum / float(SAMPLES)));
+    imageStore(output_image, at, straight(sum / float(SAMPLES * stride * stride)));
 }

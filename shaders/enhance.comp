@@ -2,7 +2,9 @@
 // Image-based enhancement (Isenberg et al. 2003; Luft et al. 2006): edges
 // from discontinuities of object id, normal and depth, and darkening by the
 // unsharp-masked depth. Writes one factor per pixel that the display pass
-// multiplies in. With MSAA it looks at sample 0 of each pixel.
+// multiplies in. With MSAA it looks at sample 0 of each pixel; with
+// supersampling (targets `stride` times the output's size, `stride` odd) at
+// the middle texel of each pixel's block, which sits at the pixel's centre.
 layout(local_size_x = 16, local_size_y = 16, local_size_z = 1) in;
 #include "depth.glsl"
 
@@ -34,12 +36,18 @@ layout(std430, push_constant) uniform EnhancePush {
     uint id_edges;
 } pc;
 
-ivec2 clamped(ivec2 q) {
-    return clamp(q, ivec2(0), pc.size - 1);
+// The G-buffer texel that stands for output pixel q (clamped to the image).
+ivec2 texel(ivec2 q) {
+#ifdef MSAA
+    int stride = textureSize(id_texture).x / pc.size.x;
+#else
+    int stride = textureSize(id_texture, 0).x / pc.size.x;
+#endif
+    return clamp(q, ivec2(0), pc.size - 1) * stride + stride / 2;
 }
 
 float w_at(ivec2 q) {
-    return inverse_distance(texelFetch(depth_texture, clamped(q), 0).r, pc.w_scale, pc.w_bias);
+    return inverse_distance(texelFetch(depth_texture, texel(q), 0).r, pc.w_scale, pc.w_bias);
 }
 
 #ifdef EDGES
@@ -51,9 +59,9 @@ float edge_at(ivec2 at, uint id, vec3 n, float w) {
     vec3 normals[4];
     float ws[4];
     for (int k = 0; k < 4; k++) {
-        ivec2 q = clamped(at + offsets[k]);
-        ids[k] = texelFetch(id_texture, q, 0).r;
-        normals[k] = texelFetch(normal_texture, q, 0).xyz;
+        ivec2 q = at + offsets[k];
+        ids[k] = texelFetch(id_texture, texel(q), 0).r;
+        normals[k] = texelFetch(normal_texture, texel(q), 0).xyz;
         ws[k] = w_at(q);
     }
     return edge_test(id, n, w, ids, normals, ws);
@@ -65,11 +73,11 @@ void main() {
     if (at.x >= pc.size.x || at.y >= pc.size.y) {
         return;
     }
-    uint id = texelFetch(id_texture, at, 0).r;
+    uint id = texelFetch(id_texture, texel(at), 0).r;
     float w = w_at(at);
     float factor = 1.0;
 #ifdef EDGES
-    vec3 n = texelFetch(normal_texture, at, 0).xyz;
+    vec3 n = texelFetch(normal_texture, texel(at), 0).xyz;
     factor *= 1.0 - pc.strength * edge_at(at, id, n, w);
 #endif
 #ifdef UNSHARP

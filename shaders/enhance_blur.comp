@@ -31,8 +31,14 @@ layout(std430, push_constant) uniform BlurPush {
 float load(ivec2 q) {
     q = clamp(q, ivec2(0), pc.size - 1);
 #ifdef FROM_DEPTH
-    // Sample 0 of a multisampled target, level 0 otherwise.
-    float d = texelFetch(src_depth, q, 0).r;
+    // Sample 0 of a multisampled target, level 0 otherwise; with
+    // supersampling the middle texel of the pixel's block.
+#ifdef MSAA
+    int stride = textureSize(src_depth).x / pc.size.x;
+#else
+    int stride = textureSize(src_depth, 0).x / pc.size.x;
+#endif
+    float d = texelFetch(src_depth, q * stride + stride / 2, 0).r;
     return scaled_distance(inverse_distance(d, pc.w_scale, pc.w_bias), pc.far, pc.inv_scale, pc.ortho_distance);
 #else
     return imageLoad(src, q).r;

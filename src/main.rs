@@ -107,8 +107,9 @@ struct RenderArgs {
     camera: Option<Orbit>,
     #[command(flatten)]
     view: ViewFlags,
-    /// Samples per pixel: 1 (no anti-aliasing) or 4 (MSAA) [default: the
-    /// style's display.samples, else 1].
+    /// Samples per pixel: 1 (no anti-aliasing), 4 (MSAA), 9 (3×3
+    /// supersampling) or 36 (both) [default: the style's display.samples,
+    /// else 9].
     #[arg(long, value_parser = parse_samples)]
     samples: Option<u32>,
     /// A transparent background: RGBA with straight alpha, coverage at
@@ -199,6 +200,10 @@ struct ViewArgs {
     /// The start-up view: AZIMUTH,ELEVATION[,ZOOM] in degrees.
     #[arg(long, value_parser = Orbit::parse)]
     camera: Option<Orbit>,
+    /// Samples per pixel of the frame drawn once the window is idle (drags
+    /// draw 1) [default: the style's display.samples, else render's].
+    #[arg(long, value_parser = parse_samples)]
+    samples: Option<u32>,
     #[command(flatten)]
     view: ViewFlags,
     #[command(flatten)]
@@ -231,6 +236,7 @@ fn run() -> Result<ExitCode> {
             segment: a.segment.segment,
             orbit: a.camera.or(a.view.view.map(|v| v.orbit())),
             projection: a.view.projection,
+            samples: a.samples,
         }),
         Command::Info { scene, json, segment } => {
             let s = app::load_scene_segmented(scene.as_deref(), segment.segment)?;

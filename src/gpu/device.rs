@@ -282,6 +282,19 @@ impl Device {
     pub fn is_lavapipe(&self) -> bool {
         self.name.contains("llvmpipe")
     }
+
+    /// The size of the largest device-local memory heap: what one frame's
+    /// images must fit in.
+    pub fn largest_heap_bytes(&self) -> u64 {
+        // SAFETY: a plain query on a live physical device.
+        let m = unsafe { self.instance.raw.get_physical_device_memory_properties(self.physical) };
+        m.memory_heaps[..m.memory_heap_count as usize]
+            .iter()
+            .filter(|h| h.flags.contains(vk::MemoryHeapFlags::DEVICE_LOCAL))
+            .map(|h| h.size)
+            .max()
+            .unwrap_or(0)
+    }
 }
 
 fn has_swapchain_extension(instance: &Instance, pd: vk::PhysicalDevice) -> bool {

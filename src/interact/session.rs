@@ -99,6 +99,9 @@ pub struct Session {
     settings: RenderSettings,
     validation: Option<Arc<ValidationLog>>,
     renderer: Renderer,
+    /// The current state anti-aliased, where a window asked for it (see
+    /// [`Session::render_still`]); dropped by any change.
+    still: Option<Renderer>,
     device: Arc<Device>,
 }
 
@@ -214,6 +217,7 @@ impl Session {
             settings,
             validation,
             renderer,
+            still: None,
             device,
         })
     }
@@ -693,6 +697,7 @@ impl Session {
     /// down, so that validation counts include leaks.
     pub fn finish(mut self, frames: u32, warmup: u32, read_gbuffer: bool) -> Result<RenderReport> {
         self.cancel_gesture()?;
+        self.still = None;
         let total = frames.max(1) + warmup;
         let mut series = FrameSeries::default();
         for k in 0..total {

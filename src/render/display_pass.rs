@@ -64,7 +64,7 @@ impl DisplayPass {
             device,
             ImageDesc::new_2d(
                 OUTPUT_FORMAT,
-                targets.extent,
+                targets.output,
                 vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_SRC,
             ),
             "display output",
@@ -158,7 +158,7 @@ impl DisplayPass {
         let push = DisplayPush {
             background: [bg[0], bg[1], bg[2], if settings.transparent { 0.0 } else { 1.0 }],
             highlight: [hl[0], hl[1], hl[2], 0.5],
-            size: targets.extent,
+            size: targets.output,
             reference,
             selection_words: selection.as_ref().map_or(0, |s| s.1),
         };

@@ -76,7 +76,9 @@ impl EnhancePass {
         if !edges.enabled && !unsharp.enabled {
             return Ok(None);
         }
-        let extent = targets.extent;
+        // At the output's size: with supersampling the shaders read the
+        // middle texel of each pixel's block.
+        let extent = targets.output;
         let msaa = targets.multisampled();
         let blur = if unsharp.enabled {
             Some(Blur::new(device, targets, unsharp)?)
@@ -153,7 +155,7 @@ impl EnhancePass {
     /// Records the pass (Algorithm 1, line 12) over the G-buffer in
     /// `targets`; `factor` is left as written, for its reader to move on.
     pub fn record(&self, ctx: &CommandContext, timer: &PassTimer, targets: &GBufferTargets, depth: DepthFrame) {
-        let extent = targets.extent;
+        let extent = targets.output;
         let [gx, gy] = dispatch_size(extent);
         if let Some(b) = &self.blur {
             b.record(ctx, timer, targets, depth);
@@ -185,8 +187,8 @@ impl EnhancePass {
 
 impl Blur {
     fn new(device: &Arc<Device>, targets: &GBufferTargets, settings: UnsharpSettings) -> Result<Self, GpuError> {
-        let horizontal = storage_image(device, targets.extent, "enhance blur horizontal")?;
-        let vertical = storage_image(device, targets.extent, "enhance blur vertical")?;
+        let horizontal = storage_image(device, targets.output, "enhance blur horizontal")?;
+        let vertical = storage_image(device, targets.output, "enhance blur vertical")?;
         let b_depth = [Binding::new(0, SAMPLED, C), Binding::new(1, STORAGE, C)];
         let b_image = [Binding::new(0, STORAGE, C), Binding::new(1, STORAGE, C)];
         let l_depth = pipeline::set_layout(device, &b_depth, "blur from depth set layout")?;
@@ -230,7 +232,7 @@ impl Blur {
     }
 
     fn record(&self, ctx: &CommandContext, timer: &PassTimer, targets: &GBufferTargets, depth: DepthFrame) {
-        let extent = targets.extent;
+        let extent = targets.output;
         let [gx, gy] = dispatch_size(extent);
         let sigma = self.settings.sigma as f32;
         let mut push = BlurPush {

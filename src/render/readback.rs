@@ -126,12 +126,15 @@ impl Readbacks {
             }
         };
         let mut frame = HostFrame::default();
+        // The output and the factor are the output's size; the targets
+        // are `stride` times that with supersampling.
+        let [ow, oh] = t.output;
         if req.output {
             let bytes = self.output.mapped().to_vec();
             let n = bytes.len();
-            let img = image::RgbaImage::from_raw(w, h, bytes);
+            let img = image::RgbaImage::from_raw(ow, oh, bytes);
             frame.image = Some(img.ok_or_else(|| {
-                GpuError::Unsupported(format!("the output read-back holds {n} bytes, not {w}×{h} RGBA8"))
+                GpuError::Unsupported(format!("the output read-back holds {n} bytes, not {ow}×{oh} RGBA8"))
             })?);
         }
         if req.gbuffer {
@@ -148,7 +151,13 @@ impl Readbacks {
         }
         if let (true, Some(b), Some(f)) = (req.enhance, &self.factor, images.factor) {
             let factor: Vec<f32> = words(b.mapped()).map(f32::from_bits).collect();
-            per_pixel(factor.len(), f)?;
+            if factor.len() != ow as usize * oh as usize {
+                return Err(GpuError::Unsupported(format!(
+                    "the read-back of {:?} holds {} values, not one per pixel of {ow}×{oh}",
+                    f.name,
+                    factor.len()
+                )));
+            }
             frame.enhance = Some(factor);
         }
         Ok(frame)

@@ -30,7 +30,7 @@ use super::image_array::{ImageArray, ImagePlan};
 use super::object_feed::ObjectFeedBuffers;
 use super::readback::{FrameImages, HostFrame, Readbacks};
 pub use super::readback::{FrameRequest, GBufferReadback};
-use super::settings::{EnhanceMethod, Origin, RenderSettings, Selection};
+use super::settings::{sample_layout, EnhanceMethod, Origin, RenderSettings, Selection};
 use super::targets::{GBufferTargets, NormalTarget};
 use super::transfer_array::TransferArray;
 use super::transfer_plan::{ShadeMode, TransferPlan};
@@ -247,6 +247,16 @@ impl Renderer {
                 device.name
             )));
         }
+        let (stride, _) = sample_layout(settings.samples);
+        if w.max(h) as u64 * stride as u64 > max as u64 {
+            return Err(GpuError::Unsupported(format!(
+                "{} samples per pixel render {w}×{h} at {}×{}, above the limit of {max} on {}",
+                settings.samples,
+                w as u64 * stride as u64,
+                h as u64 * stride as u64,
+                device.name
+            )));
+        }
         let ctx = CommandContext::new(device, "frame commands")?;
         // The three passes and up to four dispatches inside the enhancement.
         let timer = PassTimer::new(device, 7)?;
@@ -297,8 +307,8 @@ impl Renderer {
             None => None,
         };
         let colored_images = image_plan.as_ref().is_some_and(|p| !p.gray);
-        let contours = contour_records(resolved)
-            .map(|r| ContourBuffer::new(device, &r))
+        let contours = contour_records(resolved, stride as f32)
+            .map(|r| ContourBuffer::new(device, &r, stride as f32))
             .transpose()?;
         let paper_listing = resolved
             .features

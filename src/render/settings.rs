@@ -168,19 +168,31 @@ impl ObjectFeed {
     }
 }
 
-/// The samples per pixel a frame can have: 1 (no anti-aliasing) or 4×
-/// MSAA, which lavapipe and every Vulkan device support for the G-buffer's
-/// formats (`bench accuracy` measures both against 16 samples).
-pub const SAMPLE_COUNTS: [u32; 2] = [1, 4];
+/// The samples per pixel a frame can have: 1 (no anti-aliasing), 4× MSAA
+/// (which lavapipe and every Vulkan device support for the G-buffer's
+/// formats), 9 (the G-buffer at 3×3 the size, box-filtered) and 36 (both).
+/// `bench accuracy` measures each against 16 samples.
+pub const SAMPLE_COUNTS: [u32; 4] = [1, 4, 9, 36];
 
-/// What `projtex render` uses without `--samples` or a style's
-/// `display.samples`. The goal is the cheapest count that meets RMS ≤ 1/255
-/// over all pixels and ≤ 12/255 over silhouette pixels against 16 samples
+/// How a sample count is made: (supersampling factor per axis, MSAA
+/// samples). The factor is odd, so that the middle G-buffer texel of a
+/// pixel's block sits at the pixel's centre: the enhancement reads that one
+/// and keeps its widths in output pixels.
+pub fn sample_layout(samples: u32) -> (u32, u32) {
+    match samples {
+        9 => (3, 1),
+        36 => (3, 4),
+        n => (1, n),
+    }
+}
+
+/// What `projtex render` (and an idle window) uses without `--samples` or a
+/// style's `display.samples`: the cheapest count that meets RMS ≤ 1/255 over
+/// all pixels and ≤ 12/255 over silhouette pixels against 16 samples
 /// (2CylinderEngine at 640×480, `bench accuracy`). 4× MSAA comes to 1.35
-/// and 13.0, so no count here meets it yet, and the window, which must
-/// show what `render --style` draws, renders 1 sample: 1 stays the default
-/// until both change.
-pub const DEFAULT_SAMPLES: u32 = 1;
+/// and 13.0; 3×3 supersampling to 0.87 and 8.2, at about the same frame
+/// time on lavapipe.
+pub const DEFAULT_SAMPLES: u32 = 9;
 
 /// A sample count that [`SAMPLE_COUNTS`] holds.
 pub fn check_samples(n: u64) -> Result<u32, String> {
@@ -188,7 +200,7 @@ pub fn check_samples(n: u64) -> Result<u32, String> {
         .iter()
         .copied()
         .find(|&s| s as u64 == n)
-        .ok_or_else(|| format!("{n} samples per pixel: expected 1 or 4"))
+        .ok_or_else(|| format!("{n} samples per pixel: expected 1, 4, 9 or 36"))
 }
 
 /// What positions are stored relative to on the GPU.
@@ -236,7 +248,7 @@ pub struct RenderSettings {
     pub intensity: IntensityFormat,
     pub omega: OmegaEval,
     pub curves: CurveEval,
-    /// 1 or 4 samples per pixel in the G-buffer.
+    /// Samples per pixel, one of [`SAMPLE_COUNTS`] (see [`sample_layout`]).
     pub samples: u32,
     pub origin: Origin,
     pub depth: DepthConvention,

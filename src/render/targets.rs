@@ -10,7 +10,7 @@ use ash::vk;
 
 use crate::gpu::{Device, GpuError, Image, ImageDesc};
 
-use super::settings::IntensityFormat;
+use super::settings::{sample_layout, IntensityFormat};
 
 pub const NORMAL_FORMAT: vk::Format = vk::Format::R16G16B16A16_SFLOAT;
 /// The packed target: x the id, y the normal's x and y as halves, z the
@@ -48,19 +48,28 @@ pub struct GBufferTargets {
     /// Absent where the packed normal target holds the ids.
     pub id: Option<Image>,
     pub depth: Image,
+    /// The targets' size: `output` times `stride`.
     pub extent: [u32; 2],
+    /// The image the frame makes.
+    pub output: [u32; 2],
+    /// Texels per output pixel along each axis (supersampling; odd).
+    pub stride: u32,
     pub samples: vk::SampleCountFlags,
 }
 
 impl GBufferTargets {
+    /// Targets for an `output`-sized image with `samples` per pixel (see
+    /// [`sample_layout`]).
     pub fn new(
         device: &Arc<Device>,
-        extent: [u32; 2],
+        output: [u32; 2],
         normals: Option<NormalTarget>,
         intensity: IntensityFormat,
         color: bool,
         samples: u32,
     ) -> Result<Self, GpuError> {
+        let (stride, samples) = sample_layout(samples);
+        let extent = output.map(|v| v * stride);
         check_format(
             device,
             DEPTH_FORMAT,
@@ -105,6 +114,8 @@ impl GBufferTargets {
             },
             depth: image(DEPTH_FORMAT, depth_usage, "gbuffer depth")?,
             extent,
+            output,
+            stride,
             samples,
         })
     }
@@ -172,7 +183,7 @@ fn sample_count(device: &Device, samples: u32) -> Result<vk::SampleCountFlags, G
         4 => vk::SampleCountFlags::TYPE_4,
         n => {
             return Err(GpuError::Unsupported(format!(
-                "{n} samples per pixel: projtex renders with 1 or 4"
+                "{n} MSAA samples per pixel: projtex renders with 1 or 4"
             )))
         }
     };

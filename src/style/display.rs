@@ -1,5 +1,5 @@
 //! The style file's `"display"` section: background (a colour, or
-//! `"transparent"`), highlight colour and samples per pixel.
+//! `"transparent"`), highlight colour and samples per pixel (1, 4, 9, 36).
 //!
 //! ```json
 //! "display": { "background": "transparent", "highlight": [1, 0.55, 0.1], "samples": 4 }
@@ -137,6 +137,6 @@ mod tests {
         assert!(e.message.contains("transparent"), "{e:?}");
         let e = parse::<DisplayEntry>(&json!({"samples": 3})).unwrap_err();
         assert_eq!(e.path, "samples");
-        assert!(e.message.contains("1 or 4"), "{e:?}");
+        assert!(e.message.contains("1, 4, 9 or 36"), "{e:?}");
     }
 }

@@ -18,6 +18,7 @@ use winit::keyboard::{Key as WKey, NamedKey};
 use winit::platform::modifier_supplement::KeyEventExtModifierSupplement;
 use winit::window::{Window, WindowId};
 
+use super::figure::{self, ExportRequest};
 use super::input::{Input, Translator};
 use super::panel::{self, Action, PanelInfo, PanelState, PANEL_POINTS};
 use super::present::{Drawn, Presenter, SceneImage, UiFrame};
@@ -149,6 +150,14 @@ struct Live {
     /// The settings as last saved (or loaded): unsaved edits differ.
     saved: (Vec<ObjectStyle>, SceneSettings),
     wake_at: Option<Instant>,
+    /// Samples per pixel of the frame drawn once the window is idle (1: the
+    /// live frame is that frame).
+    still_samples: u32,
+    /// When the anti-aliased frame is due: [`STILL_AFTER`] after the last
+    /// live frame.
+    still_due: Option<Instant>,
+    /// The running export, if any.
+    export: Option<figure::ExportJob>,
     /// Whether the window has the keyboard focus (keys arrive only then).
     focused: bool,
     trace: bool,
@@ -157,6 +166,10 @@ struct Live {
     window_id: u64,
     window: Arc<Window>,
 }
+
+/// How long the window must be idle before it draws the anti-aliased
+/// frame: longer than the gaps between a drag's events.
+const STILL_AFTER: Duration = Duration::from_millis(250);
 
 fn layout(window: [u32; 2], panel: bool, pixels_per_point: f32) -> Layout {
     let panel_px = if panel {
@@ -199,6 +212,10 @@ fn new_session(
 
 impl Live {
     fn start(event_loop: &ActiveEventLoop, args: &ViewArgs, style: Style, trace: bool) -> Result<Self> {
+        let still_samples = args
+            .samples
+            .or(style.look.display.samples)
+            .unwrap_or(crate::render::settings::DEFAULT_SAMPLES);
         let attrs = Window::default_attributes()
             .with_title("projtex")
             .with_inner_size(PhysicalSize::new(args.size[0], args.size[1]));
@@ -295,6 +312,9 @@ impl Live {
             session_frames: 0,
             stats: FrameStats::default(),
             wake_at: None,
+            still_samples,
+            still_due: None,
+            export: None,
             focused: false,
             trace,
             segment: args.segment,
@@ -511,6 +531,38 @@ impl Live {
         }
     }
 
+    /// Starts an export after checking its size against the device; one at
+    /// a time.
+    fn export(&mut self, r: ExportRequest) -> Result<()> {
+        if self.export.is_some() {
+            anyhow::bail!("an export is running already");
+        }
+        figure::check(&self.device, &r)?;
+        self.export = Some(figure::start(&self.session, r)?);
+        Ok(())
+    }
+
+    /// Reports a finished export; while one runs, the window repaints its
+    /// progress line.
+    fn poll_export(&mut self) {
+        match self.export.take() {
+            Some(j) if j.finished() => {
+                match j.join() {
+                    Ok(p) => self.panel.message = Some((format!("exported {}", p.display()), false)),
+                    Err(e) => self.report(e),
+                }
+                // The panel shows the outcome on the next frame.
+                self.window.request_redraw();
+            }
+            Some(j) => {
+                self.export = Some(j);
+                let t = Instant::now() + Duration::from_millis(200);
+                self.wake_at = Some(self.wake_at.map_or(t, |w| w.min(t)));
+            }
+            None => {}
+        }
+    }
+
     fn apply(&mut self, a: Action) {
         // As for input events: an edit may replace what frames in flight read.
         if let Err(e) = self.presenter.wait_frames() {
@@ -526,6 +578,7 @@ impl Live {
                 self.save(&p);
                 Ok(())
             }
+            Action::Export(r) => self.export(r),
         };
         if let Err(e) = r {
             self.report(e);
@@ -547,6 +600,7 @@ impl Live {
             stats: &self.stats,
             device: &self.device.name,
             unsaved: self.unsaved(),
+            exporting: self.export.as_ref().map(|j| j.line()),
         };
         let (session, panel_state, shown) = (&self.session, &mut self.panel, self.panel_shown);
         let full = self.egui.run_ui(raw, |ui| {
@@ -580,10 +634,25 @@ impl Live {
         }
         if has_image && self.dirty {
             self.presenter.wait_frames()?;
+            self.session.drop_still();
             let out = self.session.render(FrameRequest::default())?;
             self.stats.passes = out.passes;
             self.stats.scene_frames += 1;
             self.dirty = false;
+            self.still_due = (self.still_samples > 1).then(|| Instant::now() + STILL_AFTER);
+        }
+        let now = Instant::now();
+        if has_image && self.still_due.is_some_and(|t| t <= now) && !self.translator.in_gesture() {
+            self.still_due = None;
+            self.presenter.wait_frames()?;
+            match self.session.render_still(self.still_samples) {
+                Ok(()) => self.output_last = Access::ComputeStorageWrite,
+                Err(e) => {
+                    // Shown once; the live frame stays.
+                    self.still_samples = 1;
+                    self.report(e);
+                }
+            }
         }
         // Picking renders too: whoever rendered last, the display pass
         // wrote the output since it was last shown.
@@ -596,7 +665,7 @@ impl Live {
         let primitives = self.egui.tessellate(full.shapes, full.pixels_per_point);
         self.presenter.ui.upload(&full.textures_delta)?;
         let scene = (has_image && self.output_last != Access::Nothing).then(|| SceneImage {
-            image: self.session.renderer().output(),
+            image: self.session.output(),
             at: [self.layout.image[0], self.layout.image[1]],
         });
         let drawn = self.presenter.draw(
@@ -631,6 +700,10 @@ impl Live {
         } else if delay < Duration::from_secs(3600) {
             self.wake_at = Some(Instant::now() + delay);
         }
+        if let Some(t) = self.still_due {
+            self.wake_at = Some(self.wake_at.map_or(t, |w| w.min(t)));
+        }
+        self.poll_export();
         Ok(())
     }
 
@@ -645,7 +718,8 @@ impl Live {
                 self.window_id,
                 &self.panel.widgets,
                 self.focused,
-                message
+                message,
+                self.export.as_ref().map(|j| j.line()).as_deref()
             )
         );
     }

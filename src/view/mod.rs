@@ -8,10 +8,12 @@
 //! - `present`: blit + panel + present, frames in flight.
 //! - `ui_pass`: egui's meshes on the GPU.
 //! - `panel`: the widget panel.
+//! - `figure`: the panel's views and Export PNG, and the export's thread.
 //! - `status`: frame rate, per-pass times, and the test trace.
 //! - `app`: the event loop's handler.
 
 mod app;
+mod figure;
 pub mod input;
 mod panel;
 mod present;
@@ -44,6 +46,9 @@ pub struct ViewArgs {
     pub orbit: Option<crate::camera::Orbit>,
     /// `--projection`: the start-up projection.
     pub projection: Option<crate::framing::ProjectionKind>,
+    /// `--samples`: what the idle window draws with (the style's, else
+    /// `render`'s default, where `None`).
+    pub samples: Option<u32>,
 }
 
 /// Opens the window and runs until it is closed. Exit codes: 0, 1 without

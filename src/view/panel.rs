@@ -33,6 +33,7 @@ pub enum Action {
     /// New enhancement settings and colours (one undo step).
     Scene(SceneSettings),
     Save(PathBuf),
+    Export(super::figure::ExportRequest),
 }
 
 /// What the panel keeps between frames.
@@ -49,6 +50,7 @@ pub struct PanelState {
     pub(super) curve_drag: Option<(Vec<[f64; 2]>, usize)>,
     /// Where named widgets were drawn (points), for the window tests.
     pub widgets: Vec<(&'static str, [f32; 4])>,
+    pub export: super::figure::ExportForm,
 }
 
 /// What the panel shows besides the session.
@@ -56,6 +58,8 @@ pub struct PanelInfo<'a> {
     pub stats: &'a FrameStats,
     pub device: &'a str,
     pub unsaved: bool,
+    /// The running export's progress line.
+    pub exporting: Option<String>,
 }
 
 pub fn show(ui: &mut Ui, session: &Session, info: &PanelInfo<'_>, st: &mut PanelState) -> Vec<Action> {
@@ -70,6 +74,8 @@ pub fn show(ui: &mut Ui, session: &Session, info: &PanelInfo<'_>, st: &mut Panel
         ui.separator();
         file(ui, info, st, &mut out);
         ui.separator();
+        super::figure::show(ui, session, st, info.exporting.as_deref(), &mut out);
+        ui.separator();
         objects(ui, session, st, &mut out);
         ui.separator();
         selected(ui, session, st, &mut out);
@@ -79,7 +85,7 @@ pub fn show(ui: &mut Ui, session: &Session, info: &PanelInfo<'_>, st: &mut Panel
     out
 }
 
-fn remember(st: &mut PanelState, name: &'static str, r: &egui::Response) {
+pub(super) fn remember(st: &mut PanelState, name: &'static str, r: &egui::Response) {
     let rect = r.rect;
     st.widgets
         .push((name, [rect.min.x, rect.min.y, rect.width(), rect.height()]));

@@ -78,6 +78,7 @@ pub fn trace_line(
     widgets: &[(&'static str, [f32; 4])],
     focused: bool,
     message: Option<&str>,
+    exporting: Option<&str>,
 ) -> String {
     let sel = session.selection();
     let (errors, warnings) = session.validation().map_or((0, 0), |l| (l.errors(), l.warnings()));
@@ -92,6 +93,7 @@ pub fn trace_line(
         "focused": focused,
         "scene": session.scene().name,
         "mode": session.mode().name(),
+        "antialiased": session.has_still(),
         "view": {
             "projection": view.projection.name(),
             "azimuth": view.orbit.azimuth_deg,
@@ -111,6 +113,7 @@ pub fn trace_line(
         "validation": {"errors": errors, "warnings": warnings},
         "widgets": widgets.iter().map(|(n, r)| json!({"name": n, "rect": r})).collect::<Vec<_>>(),
         "message": message,
+        "exporting": exporting,
     });
     format!("trace {v}")
 }

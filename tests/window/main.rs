@@ -11,6 +11,7 @@ use glam::DVec2;
 use harness::{cpu_seconds, differing, image_area, rgb, rss_kb, View, Xvfb};
 use projtex::app::{self, RenderJob};
 use projtex::interact::{Button, Event, Modifiers, Session};
+use projtex::render::settings::DEFAULT_SAMPLES;
 use serde_json::{json, Value};
 
 /// At most this share of pixels may differ by more than 1/255.
@@ -103,11 +104,19 @@ fn first_frame_matches_render_at_the_same_size_and_camera() {
     let Some(x) = Xvfb::start() else { return };
     let d = temp_dir("first");
     let mut v = View::start(&x, &d, &["--width", "800", "--height", "600"]);
+    // Idle, the window draws the anti-aliased frame `render` makes.
+    v.wait_for("the anti-aliased frame", |t| t["antialiased"] == true);
     v.settle(Duration::from_millis(500));
     let t = v.last();
     assert_eq!(t["window"], json!([800, 600]));
+    assert_eq!(t["antialiased"], true);
     let shot = image_area(&v.screenshot(), &t);
-    let want = rgb(&app::render(&RenderJob::new(image_size(&t))).unwrap().image);
+    let want = rgb(&app::render(&RenderJob {
+        samples: Some(DEFAULT_SAMPLES),
+        ..RenderJob::new(image_size(&t))
+    })
+    .unwrap()
+    .image);
     assert_same("window against projtex render", &shot, &want);
     let (status, err) = v.quit();
     assert!(status.success(), "{err}");
@@ -118,7 +127,8 @@ fn first_frame_matches_render_at_the_same_size_and_camera() {
 fn double_click_highlights_the_part_and_a_box_drag_selects_as_the_session_does() {
     let Some(x) = Xvfb::start() else { return };
     let d = temp_dir("select");
-    let mut v = View::start(&x, &d, &["--width", "800", "--height", "600"]);
+    // One sample: the test compares pixels of parts.
+    let mut v = View::start(&x, &d, &["--width", "800", "--height", "600", "--samples", "1"]);
     v.settle(Duration::from_millis(300));
     let size = image_size(&v.last());
     let (motor, at, ids) = known_part(size, "motor_body");
@@ -195,7 +205,16 @@ fn keys_panel_edit_undo_and_save_that_render_reproduces() {
     let mut v = View::start(
         &x,
         &d,
-        &["--width", "800", "--height", "600", "--style", style.to_str().unwrap()],
+        &[
+            "--width",
+            "800",
+            "--height",
+            "600",
+            "--samples",
+            "1",
+            "--style",
+            style.to_str().unwrap(),
+        ],
     );
     v.settle(Duration::from_millis(300));
     let size = image_size(&v.last());
@@ -339,6 +358,7 @@ fn orbit_pan_projection_and_named_views_save_a_view_that_render_reproduces() {
             assert!(t.elapsed() < harness::PATIENCE, "{what}: the style was not saved");
             std::thread::sleep(Duration::from_millis(50));
         }
+        v.wait_for("the anti-aliased frame", |t| t["antialiased"] == true);
         v.settle(Duration::from_millis(500));
         let shown = image_area(&v.screenshot(), &v.last());
         let saved: Value = serde_json::from_str(&std::fs::read_to_string(&style).unwrap()).unwrap();
@@ -349,6 +369,7 @@ fn orbit_pan_projection_and_named_views_save_a_view_that_render_reproduces() {
         );
         let rendered = app::render(&RenderJob {
             style: Some(style.clone()),
+            samples: Some(DEFAULT_SAMPLES),
             ..RenderJob::new(size)
         })
         .unwrap();
@@ -372,6 +393,112 @@ fn orbit_pan_projection_and_named_views_save_a_view_that_render_reproduces() {
     assert_eq!(v.last()["view"]["projection"], "orthographic");
     let saved = save_and_compare(&mut v, "the top view against render --style", false);
     assert_eq!(saved["view"]["elevation"], 90);
+    let (status, err) = v.quit();
+    assert!(status.success(), "{err}");
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// The centre of a named panel widget, in window pixels.
+fn widget_at(v: &View<'_>, name: &str) -> [u32; 2] {
+    let r = v.last()["widgets"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|w| w["name"] == name)
+        .unwrap_or_else(|| panic!("the panel shows {name}"))["rect"]
+        .clone();
+    let c = |k: usize| (r[k].as_f64().unwrap() + r[k + 2].as_f64().unwrap() / 2.0) as u32;
+    [c(0), c(1)]
+}
+
+/// Export PNG from the panel writes the bytes `projtex render --style` writes
+/// for the saved style at the same size, and a size above the device's
+/// limit is refused with the limit named, the window still running.
+#[test]
+fn export_from_the_panel_writes_what_render_writes() {
+    let Some(x) = Xvfb::start() else { return };
+    let d = temp_dir("export");
+    let style = d.join("figure.json");
+    let figure = d.join("figure.png");
+    let mut v = View::start(
+        &x,
+        &d,
+        &["--width", "800", "--height", "600", "--style", style.to_str().unwrap()],
+    );
+    v.settle(Duration::from_millis(300));
+    let size = image_size(&v.last());
+    let c = [size[0] / 2, size[1] / 2];
+    v.act(
+        "an orbit",
+        |v| button_drag(v, "3", c, [c[0] - 50, c[1] + 20]),
+        |t| t["view"]["target"].is_array(),
+    );
+    v.move_to(c[0], 2);
+    // The saved message moves the panel's widgets down: read them after it.
+    v.act(
+        "ctrl+s",
+        |v| v.key("ctrl+s"),
+        |t| t["message"].as_str().is_some_and(|m| m.starts_with("saved")),
+    );
+    v.settle(Duration::from_millis(300));
+    let at = widget_at(&v, "export_path");
+    v.move_to(at[0], at[1]);
+    v.xdotool(&["click", "1"]);
+    v.key("ctrl+a");
+    v.xdotool(&["type", figure.to_str().unwrap()]);
+    v.xdotool(&["key", "Return"]);
+    let at = widget_at(&v, "export");
+    v.move_to(at[0], at[1]);
+    v.xdotool(&["click", "1"]);
+    v.wait_for("the export", |t| {
+        t["message"].as_str().is_some_and(|m| m.starts_with("exported"))
+    });
+    let out = d.join("rendered.png");
+    let w = size[0].to_string();
+    let h = size[1].to_string();
+    let o = x
+        .command(env!("CARGO_BIN_EXE_projtex"))
+        .args([
+            "render",
+            "--style",
+            style.to_str().unwrap(),
+            "--width",
+            &w,
+            "--height",
+            &h,
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        std::fs::read(&figure).unwrap() == std::fs::read(&out).unwrap(),
+        "the exported file differs from render --style"
+    );
+
+    // 20000 pixels wide is above lavapipe's 16384: refused, nothing written.
+    let big = d.join("big.png");
+    let at = widget_at(&v, "export_path");
+    v.move_to(at[0], at[1]);
+    v.xdotool(&["click", "1"]);
+    v.key("ctrl+a");
+    v.xdotool(&["type", big.to_str().unwrap()]);
+    v.xdotool(&["key", "Return"]);
+    let at = widget_at(&v, "export_width");
+    v.move_to(at[0], at[1]);
+    v.xdotool(&["click", "1"]);
+    v.key("ctrl+a");
+    v.xdotool(&["type", "20000"]);
+    v.xdotool(&["key", "Return"]);
+    let at = widget_at(&v, "export");
+    v.move_to(at[0], at[1]);
+    v.xdotool(&["click", "1"]);
+    let t = v.wait_for("the refusal", |t| {
+        t["message"].as_str().is_some_and(|m| m.contains("allows"))
+    });
+    assert!(t["message"].as_str().unwrap().contains("16384"), "{t}");
+    assert!(!big.exists());
     let (status, err) = v.quit();
     assert!(status.success(), "{err}");
     std::fs::remove_dir_all(&d).ok();
@@ -414,6 +541,8 @@ fn idle_window_uses_no_measurable_cpu() {
     let Some(x) = Xvfb::start() else { return };
     let d = temp_dir("idle");
     let mut v = View::start(&x, &d, &[]);
+    // Idle means after the anti-aliased frame.
+    v.wait_for("the anti-aliased frame", |t| t["antialiased"] == true);
     v.settle(Duration::from_secs(1));
     let (frames, c0) = (v.frames(), cpu_seconds(v.pid()));
     std::thread::sleep(Duration::from_secs(5));
@@ -561,7 +690,7 @@ fn frame_rate_while_orbiting() {
     eprintln!("|---|---|---|---|---|---|---|---|");
     for (name, path) in scenes {
         for panel in [false, true] {
-            let mut args = vec!["--width", "1024", "--height", "768"];
+            let mut args = vec!["--width", "1024", "--height", "768", "--samples", "1"];
             if let Some(p) = &path {
                 args.insert(0, p);
             }
@@ -656,7 +785,16 @@ fn dragging_a_transfer_curve_point_in_the_panel_edits_the_selected_part() {
     let mut v = View::start(
         &x,
         &d,
-        &["--width", "800", "--height", "700", "--style", style.to_str().unwrap()],
+        &[
+            "--width",
+            "800",
+            "--height",
+            "700",
+            "--samples",
+            "1",
+            "--style",
+            style.to_str().unwrap(),
+        ],
     );
     v.settle(Duration::from_millis(300));
     let size = image_size(&v.last());

@@ -6,11 +6,44 @@
 use anyhow::{bail, Context, Result};
 
 use super::Session;
+use crate::gpu::Image;
 use crate::interact::edits::{Edit, SceneSettings};
 use crate::look::ObjectStyle;
-use crate::render::{RenderSettings, Renderer};
+use crate::render::{FrameRequest, RenderSettings, Renderer};
 
 impl Session {
+    /// Draws the current state with `samples` per pixel, in a renderer of
+    /// its own that [`Session::output`] then shows: what an idle window
+    /// draws, the image `projtex render --style` makes of the saved style.
+    /// Live edits and picking keep the one-sample renderer; the next
+    /// change drops this one ([`Session::drop_still`]).
+    pub fn render_still(&mut self, samples: u32) -> Result<()> {
+        let settings = RenderSettings {
+            samples,
+            ..self.settings.clone()
+        };
+        let mut r = Renderer::new(&self.device, &self.scene, &self.resolved, &self.style.look, settings)
+            .context("setting up the anti-aliased frame")?;
+        r.render(&self.scene, &self.camera, FrameRequest::default())?;
+        self.still = Some(r);
+        Ok(())
+    }
+
+    /// Back to the live frame. The caller makes sure no frame in flight
+    /// still reads the anti-aliased output.
+    pub fn drop_still(&mut self) {
+        self.still = None;
+    }
+
+    pub fn has_still(&self) -> bool {
+        self.still.is_some()
+    }
+
+    /// The image a window shows: the anti-aliased frame where there is one.
+    pub fn output(&self) -> &Image {
+        self.still.as_ref().unwrap_or(&self.renderer).output()
+    }
+
     /// Gives every selected object back the settings it was loaded with,
     /// as one undo step.
     pub fn reset_selected(&mut self) -> Result<()> {
@@ -41,6 +74,7 @@ impl Session {
             return Ok(());
         }
         self.cancel_gesture()?;
+        self.still = None;
         let settings = RenderSettings {
             extent,
             ..self.settings.clone()
