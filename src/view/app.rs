@@ -22,7 +22,7 @@ use super::figure::{self, ExportRequest};
 use super::input::{Input, Translator};
 use super::panel::{self, Action, PanelInfo, PanelState, PANEL_POINTS};
 use super::present::{Drawn, Presenter, SceneImage, UiFrame};
-use super::status::{trace_line, FrameStats, Layout};
+use super::status::{trace_line, FrameStats, Layout, PanelTrace};
 use super::{winit_map, ViewArgs};
 use crate::app::{load_scene_segmented, RenderJob};
 use crate::camera::Orbit;
@@ -716,10 +716,12 @@ impl Live {
                 &self.stats,
                 &self.layout,
                 self.window_id,
-                &self.panel.widgets,
                 self.focused,
-                message,
-                self.export.as_ref().map(|j| j.line()).as_deref()
+                PanelTrace {
+                    widgets: &self.panel.widgets,
+                    message,
+                    exporting: self.export.as_ref().map(|j| j.line()).as_deref(),
+                }
             )
         );
     }

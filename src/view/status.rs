@@ -69,16 +69,23 @@ pub struct Layout {
     pub panel: bool,
 }
 
+/// What the trace line says of the panel.
+pub struct PanelTrace<'a> {
+    /// Where named widgets were drawn (points).
+    pub widgets: &'a [(&'static str, [f32; 4])],
+    pub message: Option<&'a str>,
+    /// The running export's progress line.
+    pub exporting: Option<&'a str>,
+}
+
 /// One frame's state as a JSON line.
 pub fn trace_line(
     session: &Session,
     stats: &FrameStats,
     layout: &Layout,
     window_id: u64,
-    widgets: &[(&'static str, [f32; 4])],
     focused: bool,
-    message: Option<&str>,
-    exporting: Option<&str>,
+    panel: PanelTrace<'_>,
 ) -> String {
     let sel = session.selection();
     let (errors, warnings) = session.validation().map_or((0, 0), |l| (l.errors(), l.warnings()));
@@ -111,9 +118,9 @@ pub fn trace_line(
         "passes": stats.passes.iter().map(|p| json!({"name": p.name, "gpu_ms": p.gpu_ms})).collect::<Vec<_>>(),
         "ui_ms": stats.ui_ms,
         "validation": {"errors": errors, "warnings": warnings},
-        "widgets": widgets.iter().map(|(n, r)| json!({"name": n, "rect": r})).collect::<Vec<_>>(),
-        "message": message,
-        "exporting": exporting,
+        "widgets": panel.widgets.iter().map(|(n, r)| json!({"name": n, "rect": r})).collect::<Vec<_>>(),
+        "message": panel.message,
+        "exporting": panel.exporting,
     });
     format!("trace {v}")
 }
