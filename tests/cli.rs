@@ -183,7 +183,8 @@ fn accuracy_bench_reports_every_configuration() {
             "{r}"
         );
     }
-    assert_eq!(rows.len(), 19 + aa.len());
+    assert_eq!(rows.iter().filter(|r| r["group"] == "projection").count(), 2);
+    assert_eq!(rows.len(), 21 + aa.len());
     let default = &rows[0];
     assert!(default["max_error_255"].as_f64().unwrap() < 1.0, "{default}");
     assert!(default["frame_gpu_ms"].as_f64().unwrap() > 0.0);

@@ -449,3 +449,71 @@ fn transparent_background_composited_over_white_is_the_white_render() {
         );
     }
 }
+
+/// Every sample count against the f64 reference of 16 samples per pixel
+/// (the G-buffer at 4× the size, each sample's f64 value, box-filtered):
+/// the error falls with each step, and 9 and 36 samples stay within the
+/// anti-aliasing goal's bounds. With supersampling the enhancement reads
+/// the middle texel of each pixel, which sits where the one-sample frame
+/// samples: its factor is that frame's, so edges keep their widths.
+#[test]
+fn every_sample_count_against_the_supersampled_f64_reference() {
+    let extent = [160, 120];
+    let plain = |samples: u32, edges: bool| {
+        let mut job = RenderJob {
+            validate: true,
+            no_edges: !edges,
+            no_unsharp: !edges,
+            read_enhance: edges,
+            ..RenderJob::new(extent)
+        };
+        job.settings.samples = samples;
+        let r = app::render(&job).unwrap();
+        assert_validation_clean(&r);
+        r
+    };
+    let big = app::render(&RenderJob {
+        read_gbuffer: true,
+        no_edges: true,
+        no_unsharp: true,
+        ..RenderJob::new([extent[0] * 4, extent[1] * 4])
+    })
+    .unwrap();
+    let reference = projtex::accuracy::supersampled_reference(&big.reference_frame().unwrap(), 1.0, 4);
+    let mut last = f64::INFINITY;
+    for samples in projtex::render::settings::SAMPLE_COUNTS {
+        let e = projtex::accuracy::image_error(&plain(samples, false).image, &reference, None);
+        eprintln!(
+            "samples {samples}: rms {:.2}/255, silhouettes {:.2}/255 ({} pixels), max {:.1}/255",
+            e.rms * 255.0,
+            e.silhouette_rms * 255.0,
+            e.silhouette_pixels,
+            e.max * 255.0
+        );
+        assert!(
+            e.silhouette_rms < last,
+            "samples {samples}: {} after {last}",
+            e.silhouette_rms
+        );
+        last = e.silhouette_rms;
+        if samples >= 9 {
+            assert!(
+                e.rms <= 2.0 / 255.0 && e.silhouette_rms <= 12.0 / 255.0,
+                "samples {samples}: {e:?}"
+            );
+        }
+    }
+    let one = plain(1, true);
+    let nine = plain(9, true);
+    let (f1, f9) = (one.enhance.unwrap(), nine.enhance.unwrap());
+    let edges = |f: &[f32]| f.iter().filter(|&&x| x < 0.5).count();
+    let same = f1.iter().zip(&f9).filter(|(a, b)| (*a - *b).abs() <= 1e-3).count();
+    eprintln!(
+        "edge pixels: {} with 1 sample, {} with 9; {same} of {} factors equal",
+        edges(&f1),
+        edges(&f9),
+        f1.len()
+    );
+    assert!(edges(&f1) > 500);
+    assert!(same * 1000 >= f1.len() * 999, "{same} of {} factors equal", f1.len());
+}

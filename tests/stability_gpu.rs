@@ -163,8 +163,16 @@ mod sweep {
         Style::from_value(&json!({ "objects": objects }), "sweep", std::path::Path::new(".")).unwrap()
     }
 
+    /// The sweep in perspective and, with the same framing at the plane, in
+    /// an orthographic view.
     #[test]
     fn sweep_image_matches_the_reference() {
+        for ortho in [false, true] {
+            sweep_in(ortho);
+        }
+    }
+
+    fn sweep_in(ortho: bool) {
         let scene = sweep_scene();
         let extent = [64 * COLS as u32, 64 * GRID_Q.len() as u32];
         let centre = scene.aabb.centre();
@@ -183,7 +191,8 @@ mod sweep {
             far: dist * 2.0,
             depth: DepthConvention::Reverse,
             projection: projtex::camera::Projection::Perspective,
-        };
+        }
+        .with_projection(ortho);
         let job = RenderJob {
             validate: true,
             read_gbuffer: true,
@@ -202,7 +211,7 @@ mod sweep {
         );
         let c = compare_with_reference(&r, 1e-5);
         eprintln!(
-            "sweep: {} pixels within 1/255 (max {:.3}/255); {} stiff pixels, worst {:.2e} outside the reference's range, {:.4} bands at edges",
+            "sweep (orthographic: {ortho}): {} pixels within 1/255 (max {:.3}/255); {} stiff pixels, worst {:.2e} outside the reference's range, {:.4} bands at edges",
             c.compared,
             c.max_error * 255.0,
             c.stiff,

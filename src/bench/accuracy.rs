@@ -19,6 +19,7 @@ use super::report;
 use crate::accuracy::{compare_gbuffer, image_error, supersampled_reference, ReferenceFrame, Supersampled};
 use crate::app::load_scene;
 use crate::camera::{default_camera, Orbit};
+use crate::framing::{NamedView, ProjectionKind, ViewSpec};
 use crate::gpu::{Device, Instance};
 use crate::render::settings::{CurveEval, IntensityFormat, OmegaEval, Origin, RenderSettings, SAMPLE_COUNTS};
 use crate::render::{FrameRequest, Renderer};
@@ -112,6 +113,7 @@ struct Config {
     style: Style,
     settings: RenderSettings,
     compare: Compare,
+    view: ViewSpec,
 }
 
 /// What a configuration's frame is measured against.
@@ -144,6 +146,7 @@ fn configs(extent: [u32; 2], aa: Option<&Scene>) -> Vec<Config> {
                 true => Compare::Supersampled { k: 0, enhanced: false },
                 false => Compare::Gbuffer,
             },
+            view: ViewSpec::default(),
         });
     };
     add(
@@ -239,6 +242,24 @@ fn configs(extent: [u32; 2], aa: Option<&Scene>) -> Vec<Config> {
         },
         false,
     );
+    // Orthographic: the isometric view, at the origin and 1e7 away.
+    for (name, s) in [
+        ("orthographic iso", &scene),
+        ("orthographic iso, offset 1e7, rebased", &far),
+    ] {
+        v.push(Config {
+            name: name.into(),
+            group: "projection",
+            scene: s.clone(),
+            style: bench_style(128),
+            settings: base.clone(),
+            compare: Compare::Gbuffer,
+            view: ViewSpec {
+                projection: ProjectionKind::Orthographic,
+                ..ViewSpec::of_orbit(NamedView::Iso.orbit())
+            },
+        });
+    }
     if let Some(model) = aa {
         for enhanced in [false, true] {
             for samples in SAMPLE_COUNTS {
@@ -260,6 +281,7 @@ fn configs(extent: [u32; 2], aa: Option<&Scene>) -> Vec<Config> {
                         ..base.clone()
                     },
                     compare: Compare::Supersampled { k: 1, enhanced },
+                    view: ViewSpec::default(),
                 });
             }
         }
@@ -313,8 +335,7 @@ pub fn run(args: &Args) -> Result<()> {
     for c in &configs {
         let style = style_for(c);
         let resolved = style.resolve(&c.scene)?;
-        let mut camera = default_camera(&c.scene.bounds(), aspect, Orbit::default());
-        camera.depth = c.settings.depth;
+        let camera = c.view.camera(&c.scene.bounds(), aspect, c.settings.depth);
         let renderer = Renderer::new(&device, &c.scene, &resolved, &style.look, c.settings.clone())
             .with_context(|| format!("configuration {:?}", c.name))?;
         subjects.push(Subject {

@@ -231,29 +231,11 @@ fn keys_panel_edit_undo_and_save_that_render_reproduces() {
 
     // Numbers in the panel: a click edits one as text. f = 1 first (hard
     // bands; with f = 0 every q gives the same ramp), then q = 3.
-    let widget = |v: &View<'_>, name: &str| {
-        let r = v.last()["widgets"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .find(|w| w["name"] == name)
-            .unwrap_or_else(|| panic!("the panel shows {name}"))["rect"]
-            .clone();
-        let c = |k: usize| (r[k].as_f64().unwrap() + r[k + 2].as_f64().unwrap() / 2.0) as u32;
-        [c(0), c(1)]
-    };
-    let type_into = |v: &mut View<'_>, at: [u32; 2], text: &str| {
-        v.move_to(at[0], at[1]);
-        v.xdotool(&["click", "1"]);
-        v.key("ctrl+a");
-        v.xdotool(&["type", text]);
-        v.xdotool(&["key", "Return"]);
-    };
-    let f = widget(&v, "f");
+    let f = widget_at(&v, "f");
     v.act("f = 1 typed in the panel", |v| type_into(v, f, "1"), |t| t["undo"] == 1);
     v.settle(Duration::from_millis(300));
     let hard = image_area(&v.screenshot(), &v.last());
-    let q = widget(&v, "q");
+    let q = widget_at(&v, "q");
     v.act("q = 3 typed in the panel", |v| type_into(v, q, "3"), |t| t["undo"] == 2);
     v.settle(Duration::from_millis(300));
     let edited = image_area(&v.screenshot(), &v.last());
@@ -282,7 +264,7 @@ fn keys_panel_edit_undo_and_save_that_render_reproduces() {
         |v| double_click(v, [2, 2]),
         |t| t["selection"] == json!([]),
     );
-    let save = widget(&v, "save");
+    let save = widget_at(&v, "save");
     v.move_to(save[0], save[1]);
     v.xdotool(&["click", "1"]);
     let t0 = std::time::Instant::now();
@@ -398,6 +380,15 @@ fn orbit_pan_projection_and_named_views_save_a_view_that_render_reproduces() {
     std::fs::remove_dir_all(&d).ok();
 }
 
+/// Clicks a panel field, replaces its text and commits it with Return.
+fn type_into(v: &mut View<'_>, at: [u32; 2], text: &str) {
+    v.move_to(at[0], at[1]);
+    v.xdotool(&["click", "1"]);
+    v.key("ctrl+a");
+    v.xdotool(&["type", text]);
+    v.xdotool(&["key", "Return"]);
+}
+
 /// The centre of a named panel widget, in window pixels.
 fn widget_at(v: &View<'_>, name: &str) -> [u32; 2] {
     let r = v.last()["widgets"]
@@ -442,11 +433,7 @@ fn export_from_the_panel_writes_what_render_writes() {
     );
     v.settle(Duration::from_millis(300));
     let at = widget_at(&v, "export_path");
-    v.move_to(at[0], at[1]);
-    v.xdotool(&["click", "1"]);
-    v.key("ctrl+a");
-    v.xdotool(&["type", figure.to_str().unwrap()]);
-    v.xdotool(&["key", "Return"]);
+    type_into(&mut v, at, figure.to_str().unwrap());
     let at = widget_at(&v, "export");
     v.move_to(at[0], at[1]);
     v.xdotool(&["click", "1"]);
@@ -480,17 +467,9 @@ fn export_from_the_panel_writes_what_render_writes() {
     // 20000 pixels wide is above lavapipe's 16384: refused, nothing written.
     let big = d.join("big.png");
     let at = widget_at(&v, "export_path");
-    v.move_to(at[0], at[1]);
-    v.xdotool(&["click", "1"]);
-    v.key("ctrl+a");
-    v.xdotool(&["type", big.to_str().unwrap()]);
-    v.xdotool(&["key", "Return"]);
+    type_into(&mut v, at, big.to_str().unwrap());
     let at = widget_at(&v, "export_width");
-    v.move_to(at[0], at[1]);
-    v.xdotool(&["click", "1"]);
-    v.key("ctrl+a");
-    v.xdotool(&["type", "20000"]);
-    v.xdotool(&["key", "Return"]);
+    type_into(&mut v, at, "20000");
     let at = widget_at(&v, "export");
     v.move_to(at[0], at[1]);
     v.xdotool(&["click", "1"]);
