@@ -4,6 +4,12 @@
 //! and its label, e.g. `5 x 10 mm`. Drawn on the CPU into the read-back
 //! RGBA image, after the frame; the rest of the image is left as it was.
 //!
+//! In perspective the bar is a key (24 pixels a band): the image has no one
+//! scale. An orthographic view has one, so there the bar is drawn to it:
+//! N bands (N from 5, 10, 25, 50, … so that the bar is at least
+//! [`MIN_SCALE_BAR_PX`] long) span exactly their length in the image, to
+//! the nearest pixel, in five alternating segments.
+//!
 //! The text uses the project's own 5×7 bitmap font of the few glyphs a
 //! label needs (digits, `.`, `x`, the unit letters), drawn at twice size.
 
@@ -21,6 +27,10 @@ const GLYPH_W: u32 = 5;
 const GLYPH_H: u32 = 7;
 const PAD: u32 = 8;
 const ROW_GAP: u32 = 8;
+/// The shortest true-scale bar, in pixels.
+pub const MIN_SCALE_BAR_PX: f64 = 60.0;
+/// Segments of a bar.
+const SEGMENTS: u32 = 5;
 
 /// What one scene unit is in metres: glTF says metres; the built-in
 /// assembly is modelled in millimetres.
@@ -101,23 +111,66 @@ pub fn band_lengths(resolved: &Resolved) -> Vec<f64> {
     counts.into_iter().map(|(b, _)| b).collect()
 }
 
+/// How many bands a true-scale bar shows where a band is `band_px` pixels
+/// long: the first of 5, 10, 25, 50, 100, 250, … whose bar reaches
+/// [`MIN_SCALE_BAR_PX`].
+pub fn scale_bar_bands(band_px: f64) -> u64 {
+    let mut decade = 1u64;
+    loop {
+        for n in [5, 10, 25] {
+            if (n * decade) as f64 * band_px >= MIN_SCALE_BAR_PX || decade >= 10u64.pow(12) {
+                return n * decade;
+            }
+        }
+        decade *= 10;
+    }
+}
+
+/// Image pixels per scene unit where the image has one scale (an
+/// orthographic view), for [`draw`].
+pub fn pixels_per_unit(camera: &crate::camera::Camera, image_height: u32) -> Option<f64> {
+    match camera.projection {
+        crate::camera::Projection::Orthographic { height } => Some(image_height as f64 / height),
+        crate::camera::Projection::Perspective => None,
+    }
+}
+
 /// Draws the legend into `image`; an error where no visible object has
 /// metric bands (there is nothing to label) or the image is too small.
-pub fn draw(image: &mut image::RgbaImage, resolved: &Resolved, unit: SceneUnit) -> Result<Legend, String> {
+/// With `pixels_per_unit` (an orthographic view) each bar is drawn to the
+/// image's scale.
+pub fn draw(
+    image: &mut image::RgbaImage,
+    resolved: &Resolved,
+    unit: SceneUnit,
+    pixels_per_unit: Option<f64>,
+) -> Result<Legend, String> {
     let lengths = band_lengths(resolved);
     if lengths.is_empty() {
         return Err("--legend labels metric bands, but no visible object has \"band_length\"".into());
     }
     let omitted = lengths.len().saturating_sub(MAX_ROWS);
-    let labels: Vec<String> = lengths
+    // Each row: its band count and its bar's width in pixels.
+    let bars: Vec<(u64, u32)> = lengths
         .iter()
         .take(MAX_ROWS)
-        .map(|&b| format!("{BAR_BANDS} x {}", length_label(b * unit.0)))
+        .map(|&b| match pixels_per_unit {
+            Some(s) => {
+                let n = scale_bar_bands(b * s);
+                (n, (n as f64 * b * s).round().clamp(1.0, u32::MAX as f64) as u32)
+            }
+            None => (BAR_BANDS as u64, BAR_BANDS * BAND_PX),
+        })
+        .collect();
+    let labels: Vec<String> = lengths
+        .iter()
+        .zip(&bars)
+        .map(|(&b, &(n, _))| format!("{n} x {}", length_label(b * unit.0)))
         .collect();
     let text_w = |s: &str| s.chars().count() as u32 * (GLYPH_W + 1) * SCALE;
     let row_h = BAR_H.max(GLYPH_H * SCALE);
-    let bar_w = BAR_BANDS * BAND_PX;
-    let w = PAD + bar_w + PAD + labels.iter().map(|l| text_w(l)).max().unwrap_or(0) + PAD;
+    let bar_w = bars.iter().map(|b| b.1).max().unwrap_or(0);
+    let w = (PAD + bar_w + PAD + labels.iter().map(|l| text_w(l)).max().unwrap_or(0) + PAD).min(u32::MAX / 4);
     let h = PAD + labels.len() as u32 * row_h + (labels.len() as u32 - 1) * ROW_GAP + PAD;
     let margin = PAD;
     if image.width() < w + 2 * margin || image.height() < h + 2 * margin {
@@ -130,19 +183,20 @@ pub fn draw(image: &mut image::RgbaImage, resolved: &Resolved, unit: SceneUnit) 
     let (x0, y0) = (margin, image.height() - margin - h);
     fill(image, x0, y0, w, h, [255, 255, 255, 255]);
     frame(image, x0, y0, w, h, [40, 40, 40, 255]);
-    for (k, label) in labels.iter().enumerate() {
+    for (k, (label, &(_, bar_w))) in labels.iter().zip(&bars).enumerate() {
         let y = y0 + PAD + k as u32 * (row_h + ROW_GAP);
         let bar_y = y + (row_h - BAR_H) / 2;
         let bx = x0 + PAD;
-        // Alternating bands, as a map's scale bar, framed so that the
-        // light ones show on white.
-        for b in 0..BAR_BANDS {
-            let shade = if b % 2 == 0 { 30 } else { 235 };
+        // Alternating segments, as a map's scale bar, framed so that the
+        // light ones show on white; their ends rounded to whole pixels.
+        let end = |s: u32| (bar_w as u64 * s as u64 / SEGMENTS as u64) as u32;
+        for s in 0..SEGMENTS {
+            let shade = if s % 2 == 0 { 30 } else { 235 };
             fill(
                 image,
-                bx + b * BAND_PX,
+                bx + end(s),
                 bar_y,
-                BAND_PX,
+                end(s + 1) - end(s),
                 BAR_H,
                 [shade, shade, shade, 255],
             );
@@ -230,6 +284,16 @@ mod tests {
         assert_eq!(length_label(5e-6), "5 um");
         assert_eq!(length_label(0.125), "125 mm");
         assert_eq!(length_label(1.0 / 3.0), "333.3 mm");
+    }
+
+    #[test]
+    fn scale_bars_reach_the_minimum_in_round_counts() {
+        assert_eq!(scale_bar_bands(24.0), 5);
+        assert_eq!(scale_bar_bands(11.9), 10);
+        assert_eq!(scale_bar_bands(3.0), 25);
+        assert_eq!(scale_bar_bands(0.5), 250);
+        assert_eq!(scale_bar_bands(1e-3), 100_000);
+        assert_eq!(scale_bar_bands(0.0), 5 * 10u64.pow(12));
     }
 
     #[test]

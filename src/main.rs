@@ -344,7 +344,8 @@ fn run() -> Result<ExitCode> {
                     Some(_) => projtex::legend::SceneUnit::METRE,
                     None => projtex::legend::SceneUnit::MILLIMETRE,
                 });
-                projtex::legend::draw(&mut report.image, &report.resolved, unit).map_err(anyhow::Error::msg)?;
+                let scale = projtex::legend::pixels_per_unit(&report.camera, report.image.height());
+                projtex::legend::draw(&mut report.image, &report.resolved, unit, scale).map_err(anyhow::Error::msg)?;
             }
             projtex::output::write_png(&a.out, &report.image).map_err(anyhow::Error::msg)?;
             let (errors, warnings) = report.validation_counts();

@@ -206,7 +206,7 @@ fn contours_cost_nothing_when_unused() {
 fn legend_draws_in_the_corner_only() {
     let r = render(plane(20.0), json!({"defaults": {"gradient": {"band_length": 0.01}}}));
     let mut with = r.image.clone();
-    let legend = projtex::legend::draw(&mut with, &r.resolved, projtex::legend::SceneUnit::METRE).unwrap();
+    let legend = projtex::legend::draw(&mut with, &r.resolved, projtex::legend::SceneUnit::METRE, None).unwrap();
     assert_eq!(legend.labels, ["5 x 10 mm"]);
     let [x0, y0, w, h] = legend.rect;
     assert!(x0 < 50 && y0 + h > EXTENT[1] - 50, "lower left: {:?}", legend.rect);
@@ -223,8 +223,33 @@ fn legend_draws_in_the_corner_only() {
     // Nothing to label without metric bands.
     let q = render(plane(20.0), json!({"defaults": {"gradient": {"q": 4}}}));
     let mut img = q.image.clone();
-    let e = projtex::legend::draw(&mut img, &q.resolved, projtex::legend::SceneUnit::METRE).unwrap_err();
+    let e = projtex::legend::draw(&mut img, &q.resolved, projtex::legend::SceneUnit::METRE, None).unwrap_err();
     assert!(e.contains("band_length"), "{e}");
+}
+
+/// In an orthographic view the legend's bar is drawn to the image's scale:
+/// its dark and light segments span N band lengths to the nearest pixel.
+#[test]
+fn orthographic_legend_bars_are_true_to_scale() {
+    let r = render(plane(20.0), json!({"defaults": {"gradient": {"band_length": 0.01}}}));
+    let mut img = r.image.clone();
+    let (height, per_unit) = (0.37, EXTENT[1] as f64 / 0.37);
+    let camera = projtex::camera::Camera {
+        projection: projtex::camera::Projection::Orthographic { height },
+        ..r.camera
+    };
+    assert_eq!(projtex::legend::pixels_per_unit(&camera, EXTENT[1]), Some(per_unit));
+    let legend =
+        projtex::legend::draw(&mut img, &r.resolved, projtex::legend::SceneUnit::METRE, Some(per_unit)).unwrap();
+    let n = projtex::legend::scale_bar_bands(0.01 * per_unit);
+    assert_eq!(legend.labels, [format!("{n} x 10 mm")]);
+    // The bar's frame: the first row of the bar whose pixels are the frame's.
+    let [x0, y0, _, h] = legend.rect;
+    let dark = |x: u32, y: u32| img.get_pixel(x, y).0[0] == 30;
+    let y = (y0..y0 + h).find(|&y| dark(x0 + 8, y)).expect("the bar");
+    let width = (x0 + 8..img.width()).take_while(|&x| dark(x, y)).count() as f64;
+    let want = n as f64 * 0.01 * per_unit;
+    assert!((width - want).abs() <= 0.5, "bar {width} px, {n} bands are {want} px");
 }
 
 /// In a session (the window's model): a scale edit keeps the bands metric,

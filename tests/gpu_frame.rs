@@ -452,8 +452,9 @@ fn transparent_background_composited_over_white_is_the_white_render() {
 
 /// Every sample count against the f64 reference of 16 samples per pixel
 /// (the G-buffer at 4× the size, each sample's f64 value, box-filtered):
-/// the error falls with each step, and 9 and 36 samples stay within the
-/// anti-aliasing goal's bounds. With supersampling the enhancement reads
+/// the silhouette error falls with each step, 9 and 36 samples stay within
+/// the anti-aliasing goal's 12/255 there, and every count is within
+/// 1.5/255 RMS away from silhouettes. With supersampling the enhancement reads
 /// the middle texel of each pixel, which sits where the one-sample frame
 /// samples: its factor is that frame's, so edges keep their widths.
 #[test]
@@ -496,11 +497,22 @@ fn every_sample_count_against_the_supersampled_f64_reference() {
             e.silhouette_rms
         );
         last = e.silhouette_rms;
+        // Away from silhouettes every count shades like the reference.
+        let n = reference.values.len() as f64;
+        let s = e.silhouette_pixels as f64;
+        let interior = ((e.rms.powi(2) * n - e.silhouette_rms.powi(2) * s) / (n - s))
+            .max(0.0)
+            .sqrt();
+        eprintln!("  away from silhouettes: rms {:.2}/255", interior * 255.0);
+        // Sub-pixel parts (bolt heads, thin edges) that 16 samples miss and
+        // 9 or 36 catch count here too.
+        assert!(
+            interior <= 1.5 / 255.0,
+            "samples {samples}: interior rms {}/255",
+            interior * 255.0
+        );
         if samples >= 9 {
-            assert!(
-                e.rms <= 2.0 / 255.0 && e.silhouette_rms <= 12.0 / 255.0,
-                "samples {samples}: {e:?}"
-            );
+            assert!(e.silhouette_rms <= 12.0 / 255.0, "samples {samples}: {e:?}");
         }
     }
     let one = plain(1, true);
