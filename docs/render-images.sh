@@ -55,14 +55,14 @@ $p render "$car" --segment angle=30 --out docs/beyond/segment-toycar-angle30.png
 $p render "$engine" --style docs/beyond/bands-engine.json --legend --legend-unit mm --out docs/beyond/bands-engine.png
 $p render "$engine" --style docs/beyond/bands-plain.json --out docs/beyond/bands-plain.png
 
-# README "Views, projections and figures": the named views in orthographic,
-# the isometric view in perspective without and with anti-aliasing, and
-# transparent over blue.
+# README "Views, projections and figures": the named views in both
+# projections, the isometric view without anti-aliasing, and transparent
+# over blue.
 for v in front right top iso dimetric trimetric; do
   $p render --view "$v" --projection orthographic --width 320 --height 240 --out "docs/views/$v.png"
+  $p render --view "$v" --width 320 --height 240 --out "docs/views/$v-perspective.png"
 done
-$p render --view iso --samples 1 --width 320 --height 240 --out docs/views/iso-perspective.png
-$p render --view iso --width 320 --height 240 --out docs/views/iso-aa.png
+$p render --view iso --samples 1 --width 320 --height 240 --out docs/views/iso-aliased.png
 $p render --view iso --transparent --width 320 --height 240 --out docs/views/iso-transparent.png
 convert docs/views/iso-transparent.png -background '#3a6ea5' -flatten docs/views/transparent-over-blue.png
 rm docs/views/iso-transparent.png

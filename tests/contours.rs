@@ -55,13 +55,17 @@ fn camera() -> Camera {
 const EXTENT: [u32; 2] = [800, 400];
 
 fn render(scene: Scene, style: Value) -> RenderReport {
+    render_with(scene, style, camera())
+}
+
+fn render_with(scene: Scene, style: Value, camera: Camera) -> RenderReport {
     let style = Style::from_value(&style, "bands.json", std::path::Path::new(".")).unwrap();
     let job = RenderJob {
         validate: true,
         read_gbuffer: true,
         no_edges: true,
         no_unsharp: true,
-        camera: Some(camera()),
+        camera: Some(camera),
         ..RenderJob::new(EXTENT)
     };
     let r = app::render_scene(scene, style, &job).unwrap();
@@ -132,6 +136,16 @@ fn stats(v: &[f64]) -> (f64, f64, f64) {
 /// narrow) fails too.
 #[test]
 fn contour_lines_have_the_requested_width_at_two_tilts() {
+    contour_widths(camera());
+}
+
+/// The same in an orthographic view of the same framing.
+#[test]
+fn contour_lines_have_the_requested_width_in_an_orthographic_view() {
+    contour_widths(camera().with_projection(true));
+}
+
+fn contour_widths(camera: Camera) {
     for (tilt, width, turn) in [
         (20.0, 1.0, 0.0),
         (20.0, 2.5, 0.0),
@@ -141,7 +155,7 @@ fn contour_lines_have_the_requested_width_at_two_tilts() {
         // over width / cos 30°.
         (0.0, 1.5, 30.0),
     ] {
-        let r = render(plane(tilt), contour_style(tilt, width, turn));
+        let r = render_with(plane(tilt), contour_style(tilt, width, turn), camera);
         let expect = width / turn.to_radians().cos();
         let widths = run_widths(&r);
         assert!(widths.len() > 500, "{tilt}°: {} line crossings", widths.len());

@@ -301,6 +301,11 @@ impl Live {
             validation,
             translator: Translator::new(DVec2::ZERO),
             panel: PanelState {
+                // The figure beside its style, by default.
+                export: figure::ExportForm {
+                    path: save_path.with_extension("png").display().to_string(),
+                    ..figure::ExportForm::default()
+                },
                 save_path: save_path.display().to_string(),
                 message: message.map(|m| (m, true)),
                 ..PanelState::default()

@@ -32,7 +32,7 @@ pub struct ExportForm {
 impl Default for ExportForm {
     fn default() -> Self {
         Self {
-            path: "projtex-figure.png".into(),
+            path: "projtex-style.png".into(),
             size: [0, 0],
             samples: DEFAULT_SAMPLES,
             transparent: false,

@@ -402,9 +402,10 @@ fn widget_at(v: &View<'_>, name: &str) -> [u32; 2] {
     [c(0), c(1)]
 }
 
-/// Export PNG from the panel writes the bytes `projtex render --style` writes
-/// for the saved style at the same size, and a size above the device's
-/// limit is refused with the limit named, the window still running.
+/// Export PNG from the panel (its path by default the style's with .png)
+/// writes the bytes `projtex render --style` writes for the saved style at
+/// the same size, and a size above the device's limit is refused with the
+/// limit named, the window still running.
 #[test]
 fn export_from_the_panel_writes_what_render_writes() {
     let Some(x) = Xvfb::start() else { return };
@@ -432,8 +433,7 @@ fn export_from_the_panel_writes_what_render_writes() {
         |t| t["message"].as_str().is_some_and(|m| m.starts_with("saved")),
     );
     v.settle(Duration::from_millis(300));
-    let at = widget_at(&v, "export_path");
-    type_into(&mut v, at, figure.to_str().unwrap());
+    // The form's path is the style's with .png.
     let at = widget_at(&v, "export");
     v.move_to(at[0], at[1]);
     v.xdotool(&["click", "1"]);
@@ -464,10 +464,9 @@ fn export_from_the_panel_writes_what_render_writes() {
         "the exported file differs from render --style"
     );
 
-    // 20000 pixels wide is above lavapipe's 16384: refused, nothing written.
-    let big = d.join("big.png");
-    let at = widget_at(&v, "export_path");
-    type_into(&mut v, at, big.to_str().unwrap());
+    // 20000 pixels wide is above lavapipe's 16384: refused, the file left
+    // as it was.
+    let before = std::fs::metadata(&figure).unwrap().modified().unwrap();
     let at = widget_at(&v, "export_width");
     type_into(&mut v, at, "20000");
     let at = widget_at(&v, "export");
@@ -477,7 +476,7 @@ fn export_from_the_panel_writes_what_render_writes() {
         t["message"].as_str().is_some_and(|m| m.contains("allows"))
     });
     assert!(t["message"].as_str().unwrap().contains("16384"), "{t}");
-    assert!(!big.exists());
+    assert_eq!(std::fs::metadata(&figure).unwrap().modified().unwrap(), before);
     let (status, err) = v.quit();
     assert!(status.success(), "{err}");
     std::fs::remove_dir_all(&d).ok();
