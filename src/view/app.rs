@@ -449,8 +449,12 @@ impl Live {
         let to_session = match &input {
             Input::CursorMoved(_) | Input::Modifiers(_) => true,
             Input::Button { pressed: false, .. } => true,
+            // By where the pointer is now, not by egui's hover state, which
+            // is the last frame's: a pointer that jumps from the panel onto
+            // a part and presses at once must reach the part. egui keeps a
+            // press only while it holds a drag of its own.
             Input::Button { pressed: true, .. } | Input::Wheel(_) => {
-                gesture || (!response.consumed && in_image(self.translator.cursor(), &self.layout))
+                gesture || (!self.egui.egui_is_using_pointer() && in_image(self.translator.cursor(), &self.layout))
             }
             Input::Key(_) => !self.egui.text_edit_focused(),
         };

@@ -380,6 +380,58 @@ fn orbit_pan_projection_and_named_views_save_a_view_that_render_reproduces() {
     std::fs::remove_dir_all(&d).ok();
 }
 
+/// A pointer resting over the panel that jumps onto a part and double-clicks
+/// in one xdotool command selects the part: presses are routed by where the
+/// pointer is when pressed, not by the panel's hover of the frame before.
+/// The same for a wheel turn over the image with a text field focused: it
+/// zooms.
+#[test]
+fn a_double_click_right_after_leaving_the_panel_selects_the_part() {
+    let Some(x) = Xvfb::start() else { return };
+    let d = temp_dir("route");
+    let mut v = View::start(&x, &d, &["--width", "800", "--height", "600", "--samples", "1"]);
+    v.settle(Duration::from_millis(300));
+    let size = image_size(&v.last());
+    let (motor, at, _) = known_part(size, "motor_body");
+    let over = widget_at(&v, "save");
+    v.move_to(over[0], over[1]);
+    v.settle(Duration::from_millis(300));
+    let (mx, my) = (at[0].to_string(), at[1].to_string());
+    v.act(
+        "a jump onto the motor and a double click",
+        |v| {
+            v.xdotool(&[
+                "mousemove",
+                "--window",
+                "WIN",
+                &mx,
+                &my,
+                "click",
+                "--repeat",
+                "2",
+                "--delay",
+                "80",
+                "1",
+            ])
+        },
+        |t| t["selection"] == json!([motor]),
+    );
+    // A text field focused, then the wheel over the image: a zoom.
+    let field = widget_at(&v, "export_path");
+    v.move_to(field[0], field[1]);
+    v.xdotool(&["click", "1"]);
+    v.settle(Duration::from_millis(300));
+    let zoom = v.last()["view"]["zoom"].as_f64().unwrap();
+    v.act(
+        "a wheel turn over the image",
+        |v| v.xdotool(&["mousemove", "--window", "WIN", &mx, &my, "click", "4"]),
+        |t| t["view"]["zoom"].as_f64().unwrap() > zoom,
+    );
+    let (status, err) = v.quit();
+    assert!(status.success(), "{err}");
+    std::fs::remove_dir_all(&d).ok();
+}
+
 /// Clicks a panel field, replaces its text and commits it with Return.
 fn type_into(v: &mut View<'_>, at: [u32; 2], text: &str) {
     v.move_to(at[0], at[1]);
