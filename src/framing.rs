@@ -193,13 +193,13 @@ impl ViewSpec {
     /// The camera this view gives for a scene and an image aspect.
     pub fn camera(&self, bounds: &Bounds, aspect: f64, depth: DepthConvention) -> Camera {
         let fov_y = self.fov_y_deg.to_radians();
-        let fitted = default_camera_with_fov(bounds, aspect, self.orbit, fov_y);
+        let fitted = || default_camera_with_fov(bounds, aspect, self.orbit, fov_y);
         let mut c = match (self.projection, self.target) {
             (ProjectionKind::Perspective, None) => {
                 // Exactly today's default framing, near plane included.
-                return Camera { depth, ..fitted };
+                return Camera { depth, ..fitted() };
             }
-            (ProjectionKind::Perspective, Some(_)) => fitted,
+            (ProjectionKind::Perspective, Some(_)) => fitted(),
             (ProjectionKind::Orthographic, None) => {
                 let unzoomed = Orbit {
                     zoom: 1.0,
@@ -217,7 +217,7 @@ impl ViewSpec {
                 }
                 c
             }
-            (ProjectionKind::Orthographic, Some(_)) => fitted.with_projection(true),
+            (ProjectionKind::Orthographic, Some(_)) => fitted().with_projection(true),
         };
         if let Some(t) = self.target {
             c.eye = t + (c.eye - c.target);

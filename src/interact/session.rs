@@ -41,7 +41,7 @@ use super::picking;
 use super::selection::{SelectionSet, StrokeTool};
 use crate::app::{RenderJob, RenderReport};
 use crate::bench::measure::FrameSeries;
-use crate::camera::Camera;
+use crate::camera::{Bounds, Camera};
 use crate::framing::{NamedView, ViewSpec};
 use crate::gpu::{Device, Instance, ValidationLog};
 use crate::look::{ObjectStyle, Resolved};
@@ -87,6 +87,9 @@ pub struct Session {
     camera: Camera,
     /// What `camera` came from (see [`Session::set_view`]).
     view: ViewSpec,
+    /// The scene's framing bounds, made once: every camera move fits to
+    /// them.
+    bounds: Bounds,
     selection: SelectionSet,
     mode: Mode,
     tool: StrokeTool,
@@ -180,8 +183,9 @@ impl Session {
         check_ids(&scene, &job.selection.ids, "--highlight")?;
         selection.replace(&job.selection.ids, job.selection.reference);
         let camera = crate::app::initial_camera(&scene, &style, job);
+        let bounds = scene.bounds();
         let view = match job.camera {
-            Some(c) => ViewSpec::of_camera(&c, &scene.bounds(), s.extent[0] as f64 / s.extent[1].max(1) as f64),
+            Some(c) => ViewSpec::of_camera(&c, &bounds, s.extent[0] as f64 / s.extent[1].max(1) as f64),
             None => crate::app::view_of(&style, job),
         };
         let settings = RenderSettings {
@@ -202,6 +206,7 @@ impl Session {
             slots,
             camera,
             view,
+            bounds,
             selection,
             mode: Mode::default(),
             tool: StrokeTool::default(),
@@ -251,7 +256,7 @@ impl Session {
             depth: self.settings.depth,
             ..camera
         };
-        self.view = ViewSpec::of_camera(&self.camera, &self.scene.bounds(), self.aspect());
+        self.view = ViewSpec::of_camera(&self.camera, &self.bounds, self.aspect());
         self.ids_stale = true;
     }
 
@@ -265,7 +270,7 @@ impl Session {
     /// image.
     pub fn set_view(&mut self, view: ViewSpec) {
         self.view = view;
-        self.camera = view.camera(&self.scene.bounds(), self.aspect(), self.settings.depth);
+        self.camera = view.camera(&self.bounds, self.aspect(), self.settings.depth);
         self.ids_stale = true;
     }
 
@@ -385,7 +390,7 @@ impl Session {
 
     /// A gesture's camera, as the view that gives it.
     fn move_camera(&mut self, cam: Camera) {
-        self.set_view(ViewSpec::of_camera(&cam, &self.scene.bounds(), self.aspect()));
+        self.set_view(ViewSpec::of_camera(&cam, &self.bounds, self.aspect()));
     }
 
     fn key(&mut self, key: Key, m: Modifiers) -> Result<()> {
