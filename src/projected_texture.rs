@@ -92,6 +92,28 @@ pub struct ProjectedTexture {
 }
 
 impl ProjectedTexture {
+    /// The setting a style (or the panel) names: `image` relative to
+    /// `base` and confined to it, as a style file's images are.
+    pub fn load_confined(base: &Path, image: &str, repeat: [f64; 2], mix: f64) -> Result<Self, String> {
+        if !repeat.iter().all(|r| r.is_finite() && *r > 0.0 && *r <= MAX_REPEAT) {
+            return Err(format!(
+                "repeat {repeat:?} is out of range: expected 0 < repeat <= {MAX_REPEAT}"
+            ));
+        }
+        if !(0.0..=1.0).contains(&mix) {
+            return Err(format!("mix {mix} is out of range: expected 0 <= mix <= 1"));
+        }
+        let rel = PathBuf::from(image);
+        let path = crate::confine::resolve_inside(base, &rel).map_err(|e| format!("texture image {image:?} {e}"))?;
+        let loaded = TextureImage::load(&path)?;
+        Ok(Self {
+            path: rel,
+            image: Arc::new(loaded),
+            repeat,
+            mix,
+        })
+    }
+
     /// The same setting with the image path written relative to `dir`
     /// where it lies inside it (a saved style names its images the way a
     /// style file must).

@@ -59,6 +59,7 @@ impl Buffer {
             .sharing_mode(vk::SharingMode::EXCLUSIVE);
         // SAFETY: valid create info; the handle is owned right below.
         let raw = unsafe { device.raw.create_buffer(&info, None) }.call("vkCreateBuffer")?;
+        device.lifetimes.created(1);
         let mut buffer = Self {
             raw,
             desc,
@@ -131,11 +132,16 @@ fn write_range(size: u64, offset: usize, len: usize) -> Option<std::ops::Range<u
 
 impl Drop for Buffer {
     fn drop(&mut self) {
-        // SAFETY: the GPU is done with it (frames wait on their fence).
-        unsafe { self.device.raw.destroy_buffer(self.raw, None) };
-        if let Some(a) = self.allocation.take() {
-            self.device.free(a);
-        }
+        let (raw, allocation) = (self.raw, self.allocation.take());
+        self.device.retire(Box::new(move |d: &Device| {
+            // SAFETY: no submitted work uses the buffer any more (see
+            // `Image`'s drop).
+            unsafe { d.raw.destroy_buffer(raw, None) };
+            d.lifetimes.destroyed(1);
+            if let Some(a) = allocation {
+                d.free(a);
+            }
+        }));
     }
 }
 

@@ -32,6 +32,7 @@ pub struct Device {
     pub shader_draw_parameters: bool,
     allocator: ManuallyDrop<Mutex<Allocator>>,
     debug: Option<ash::ext::debug_utils::Device>,
+    pub(super) lifetimes: super::lifetime::Lifetimes,
 }
 
 /// Preference when no device is named: real GPUs first, lavapipe last.
@@ -196,6 +197,7 @@ impl Device {
             shader_draw_parameters,
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
             debug,
+            lifetimes: Default::default(),
         });
         device.set_name(device.queue, "main queue");
         Ok(device)
@@ -255,6 +257,13 @@ impl Device {
         })
     }
 
+    pub(super) fn allocator_report(&self) -> (usize, u64) {
+        self.allocator.lock().map_or((0, 0), |a| {
+            let r = a.generate_report();
+            (r.allocations.len(), r.total_allocated_bytes)
+        })
+    }
+
     pub fn free(&self, allocation: Allocation) {
         if let Ok(mut a) = self.allocator.lock() {
             if let Err(e) = a.free(allocation) {
@@ -311,6 +320,7 @@ impl Drop for Device {
         // device goes.
         unsafe {
             let _ = self.raw.device_wait_idle();
+            self.destroy_retired(u64::MAX);
             ManuallyDrop::drop(&mut self.allocator);
             self.raw.destroy_device(None);
         }

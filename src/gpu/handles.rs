@@ -18,6 +18,7 @@ macro_rules! owned_handle {
             /// Takes ownership of a freshly created handle and names it.
             pub fn from_raw(device: &Arc<Device>, raw: $vk, name: &str) -> Self {
                 device.set_name(raw, name);
+                device.lifetimes.created(1);
                 Self { raw, device: device.clone() }
             }
         }
@@ -27,6 +28,7 @@ macro_rules! owned_handle {
                 // SAFETY: the handle was created from `device`, and its users
                 // finished with it (frames wait on their fence before drop).
                 unsafe { self.device.raw.$destroy(self.raw, None) }
+                self.device.lifetimes.destroyed(1);
             }
         }
     };

@@ -123,6 +123,7 @@ impl Image {
             .initial_layout(vk::ImageLayout::UNDEFINED);
         // SAFETY: valid create info; the handle is owned right below.
         let raw = unsafe { device.raw.create_image(&info, None) }.call("vkCreateImage")?;
+        device.lifetimes.created(1);
         let mut image = Self {
             raw,
             view: vk::ImageView::null(),
@@ -152,6 +153,7 @@ impl Image {
             .subresource_range(desc.subresource_range());
         // SAFETY: the image is bound; the view is owned by `image` from here.
         image.view = unsafe { device.raw.create_image_view(&view_info, None) }.call("vkCreateImageView")?;
+        device.lifetimes.created(1);
         device.set_name(image.view, &format!("{name} view"));
         Ok(image)
     }
@@ -197,16 +199,25 @@ impl Image {
 
 impl Drop for Image {
     fn drop(&mut self) {
-        // SAFETY: the GPU is done with it (frames wait on their fence).
-        unsafe {
-            if self.view != vk::ImageView::null() {
-                self.device.raw.destroy_image_view(self.view, None);
+        let (raw, view, allocation) = (self.raw, self.view, self.allocation.take());
+        // A frame in flight may still blit from it: the device destroys it
+        // once that frame is done (src/gpu/lifetime.rs).
+        self.device.retire(Box::new(move |d: &Device| {
+            // SAFETY: no submitted work uses the image any more: either
+            // nothing defers and its users waited on their fences, or the
+            // deletion queue waited for the next frame's fence.
+            unsafe {
+                if view != vk::ImageView::null() {
+                    d.raw.destroy_image_view(view, None);
+                    d.lifetimes.destroyed(1);
+                }
+                d.raw.destroy_image(raw, None);
             }
-            self.device.raw.destroy_image(self.raw, None);
-        }
-        if let Some(a) = self.allocation.take() {
-            self.device.free(a);
-        }
+            d.lifetimes.destroyed(1);
+            if let Some(a) = allocation {
+                d.free(a);
+            }
+        }));
     }
 }
 

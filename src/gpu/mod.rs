@@ -10,6 +10,7 @@ pub mod error;
 pub mod handles;
 pub mod image;
 pub mod instance;
+pub mod lifetime;
 pub mod pipeline;
 pub mod render_pass;
 pub mod surface;

@@ -213,6 +213,7 @@ impl Swapchain {
         // SAFETY: the surface and device are alive; the old swapchain (if
         // any) is retired by this call and destroyed by its owner later.
         let raw = unsafe { loader.create_swapchain(&info, None) }.call("vkCreateSwapchainKHR")?;
+        device.lifetimes.created(1);
         let mut chain = Self {
             raw,
             images: Vec::new(),
@@ -301,6 +302,7 @@ impl Drop for Swapchain {
         // SAFETY: the owner waited for the GPU before dropping (frames wait
         // on their fences, recreation waits for idle).
         unsafe { self.loader.destroy_swapchain(self.raw, None) }
+        self.device.lifetimes.destroyed(1);
     }
 }
 
@@ -375,6 +377,7 @@ impl FrameSlot {
         let fence_info = vk::FenceCreateInfo::default().flags(vk::FenceCreateFlags::SIGNALED);
         // SAFETY: valid create info; owned right away.
         let fence = unsafe { device.raw.create_fence(&fence_info, None) }.call("vkCreateFence")?;
+        let done = Fence::from_raw(device, fence, &format!("window frame {k} done"));
         let timestamps = match device.timestamp_period_ns {
             Some(_) => {
                 let q = vk::QueryPoolCreateInfo::default()
@@ -392,7 +395,7 @@ impl FrameSlot {
         };
         Ok(Self {
             cmd,
-            done: Fence::from_raw(device, fence, &format!("window frame {k} done")),
+            done,
             acquired: semaphore(device, &format!("window frame {k} image acquired"))?,
             timestamps,
             timed: false,
@@ -404,6 +407,12 @@ impl FrameSlot {
     pub fn wait(&self, device: &Device) -> Result<(), GpuError> {
         // SAFETY: the fence belongs to this device.
         unsafe { device.raw.wait_for_fences(&[self.done.raw], true, u64::MAX) }.call("vkWaitForFences")
+    }
+
+    /// Whether the GPU has finished this slot's last frame (no wait).
+    pub fn finished(&self, device: &Device) -> Result<bool, GpuError> {
+        // SAFETY: the fence belongs to this device.
+        unsafe { device.raw.get_fence_status(self.done.raw) }.call("vkGetFenceStatus")
     }
 
     /// Milliseconds between this slot's timestamps, from its last frame

@@ -9,13 +9,19 @@
 use crate::look::{DisplaySettings, EdgeSettings, FeatureSet, ObjectStyle, Resolved, UnsharpSettings};
 use crate::transfer::TransferFn;
 
-/// The settings that hold for the whole scene: the enhancement pass and
-/// the display colours (a widget panel edits them).
+/// The settings that hold for the whole scene: the enhancement pass, the
+/// display, the contrast mode and the transfer layers' resolution (a
+/// widget panel edits them).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SceneSettings {
     pub edges: EdgeSettings,
     pub unsharp: UnsharpSettings,
     pub display: DisplaySettings,
+    /// How the initial levels are chosen (a change re-chooses them for
+    /// every object that still has its initial levels).
+    pub contrast: crate::style::Contrast,
+    /// Texels per transfer-array layer.
+    pub transfer_texels: u32,
 }
 
 /// New settings for some objects (indices into the scene), and the old;

@@ -51,11 +51,13 @@ use crate::render::{FrameOutput, FrameRequest, RenderSettings, Renderer};
 use crate::scene::Scene;
 use crate::style::{Selector, Style};
 use crate::transfer::{Interpolation, TransferFn};
+use restyle::check_patch;
 
 mod gestures;
 
 use gestures::Gesture;
 pub use gestures::{Trace, CLICK_SLOP_PX, ORBIT_DEG_PER_PX};
+mod restyle;
 mod window;
 
 /// Unused transfer-array layers a session's renderer is built with.
@@ -79,8 +81,8 @@ pub struct Session {
     /// The style rendered: the original with the job's switches applied.
     style: Style,
     loaded: Vec<ObjectStyle>,
-    /// The background `loaded` was chosen against.
-    loaded_background: [f64; 3],
+    /// The background and contrast mode `loaded` was chosen under.
+    loaded_for: ([f64; 3], crate::style::Contrast),
     per_object: Vec<ObjectStyle>,
     resolved: Resolved,
     slots: TransferSlots,
@@ -177,7 +179,7 @@ impl Session {
             style.look.display.transparent = true;
         }
         let loaded = style.per_object(&scene)?;
-        let loaded_background = style.look.display.background;
+        let loaded_for = (style.look.display.background, style.contrast);
         let (resolved, slots) = resolve_with_spares(&style, &scene, &loaded)?;
         let mut selection = SelectionSet::default();
         check_ids(&scene, &job.selection.ids, "--highlight")?;
@@ -200,7 +202,7 @@ impl Session {
             original,
             style,
             per_object: loaded.clone(),
-            loaded_background,
+            loaded_for,
             loaded,
             resolved,
             slots,
@@ -586,10 +588,17 @@ impl Session {
             }
         }
         // A shading model without a pipeline in this renderer needs a new
-        // renderer (its pipeline, and maybe normals or a colour target).
-        if features.iter().any(|f| {
-            !self.renderer.supports_shading(f.shading) || (f.contours.is_some() && !self.renderer.has_contours())
-        }) {
+        // renderer (its pipeline, and maybe normals or a colour target), as
+        // do contour lines, ramps or the paper's listing where none was
+        // built in, and a new projected texture (the texture array holds
+        // the images the renderer was built with).
+        let none = TransferFn::None;
+        if features
+            .iter()
+            .zip(objects)
+            .zip(styles)
+            .any(|((f, &k), st)| !self.renderer.can_take(k, f, st.transfer.as_ref().unwrap_or(&none)))
+        {
             for (&k, st) in objects.iter().zip(styles) {
                 self.per_object[k] = st.clone();
             }
@@ -663,14 +672,8 @@ impl Session {
         // Levels that no file sets are chosen against the background, so a
         // new background gives the saved file other levels than the session
         // shows; those objects are written as overrides too.
-        let rechosen;
-        let baseline = if s.look.display.background == self.loaded_background {
-            &self.loaded
-        } else {
-            rechosen = s.per_object(&self.scene).unwrap_or_else(|_| self.loaded.clone());
-            &rechosen
-        };
-        for (k, (now, was)) in self.per_object.iter().zip(baseline).enumerate() {
+        let baseline = self.baseline(&s);
+        for (k, (now, was)) in self.per_object.iter().zip(&baseline).enumerate() {
             if now != was {
                 let path = format!("objects[{}]", s.overrides.len());
                 s.overrides.push((Selector::Index(k), now.clone(), path));
@@ -767,25 +770,6 @@ pub const NAMED_VIEW_KEYS: [NamedView; 9] = [
     NamedView::Dimetric,
     NamedView::Trimetric,
 ];
-
-fn check_patch(p: &ObjectStyle) -> Result<()> {
-    match &p.transfer {
-        Some(TransferFn::Curve { points, .. }) => {
-            crate::transfer::check_curve(points).map_err(|m| anyhow!("transfer curve: {m}"))?
-        }
-        Some(TransferFn::Gray(g)) if !(0.0..=1.0).contains(g) => bail!("transfer gray {g} is outside [0, 1]"),
-        Some(TransferFn::Image { samples, path }) if samples.len() < 2 => {
-            bail!("transfer image {} has fewer than 2 samples", path.display())
-        }
-        _ => {}
-    }
-    if let Some(l) = p.levels {
-        if !l.iter().all(|x| (0.0..=1.0).contains(x)) {
-            bail!("levels {l:?} are outside [0, 1]");
-        }
-    }
-    Ok(())
-}
 
 fn check_ids(scene: &Scene, ids: &[u32], what: &str) -> Result<()> {
     for (k, &id) in ids.iter().enumerate() {

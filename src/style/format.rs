@@ -23,7 +23,7 @@ use crate::color_ramp::{check_stops, parse_hex, to_hex, ColorRamp, RampSpace};
 use crate::look::{check_range, Contours, DirectionSource, EdgeSettings, Look, ObjectStyle, UnsharpSettings, UNIT};
 use crate::math::gradient::{Formula, GradientParams};
 use crate::math::projector::{check_scale, unit_direction};
-use crate::projected_texture::{ProjectedTexture, TextureImage, MAX_REPEAT};
+use crate::projected_texture::{ProjectedTexture, MAX_REPEAT};
 use crate::shading::ShadingModel;
 use crate::transfer::{check_curve, Interpolation, TransferFn};
 
@@ -565,16 +565,11 @@ impl TextureEntry {
             TextureEntry::None => return Ok(None),
             TextureEntry::Table(t) => t,
         };
-        let rel = PathBuf::from(&t.image);
-        let path = crate::confine::resolve_inside(base, &rel)
-            .map_err(|e| FormatError::new("image", format!("texture image {:?} {e}", t.image)))?;
-        let image = TextureImage::load(&path).map_err(|m| FormatError::new("image", m))?;
-        Ok(Some(Arc::new(ProjectedTexture {
-            path: rel,
-            image: Arc::new(image),
-            repeat: t.repeat.map_or([1.0, 1.0], Array::values),
-            mix: t.mix.map_or(1.0, |m| m.0),
-        })))
+        let repeat = t.repeat.map_or([1.0, 1.0], Array::values);
+        let mix = t.mix.map_or(1.0, |m| m.0);
+        let texture =
+            ProjectedTexture::load_confined(base, &t.image, repeat, mix).map_err(|m| FormatError::new("image", m))?;
+        Ok(Some(Arc::new(texture)))
     }
 }
 

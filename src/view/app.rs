@@ -1,6 +1,9 @@
 //! The window's event handler: it owns the window, the Vulkan objects that
 //! present to it and the session, routes input to the panel or the
 //! session, and draws a frame only when something changed.
+//!
+//! - `quit`: the quit prompt's answers and the autosave on a signal.
+//! - `trace`: the test trace and the resource counts it carries.
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -18,11 +21,14 @@ use winit::keyboard::{Key as WKey, NamedKey};
 use winit::platform::modifier_supplement::KeyEventExtModifierSupplement;
 use winit::window::{Window, WindowId};
 
+mod quit;
+mod trace;
+
 use super::figure::{self, ExportRequest};
 use super::input::{Input, Translator};
 use super::panel::{self, Action, PanelInfo, PanelState, PANEL_POINTS};
 use super::present::{Drawn, Presenter, SceneImage, UiFrame};
-use super::status::{trace_line, FrameStats, Layout, PanelTrace};
+use super::status::{FrameStats, Layout};
 use super::{winit_map, ViewArgs};
 use crate::app::{load_scene_segmented, RenderJob};
 use crate::camera::Orbit;
@@ -43,6 +49,8 @@ pub struct App {
     live: Option<Live>,
     validation: Option<Arc<ValidationLog>>,
     fatal: Option<anyhow::Error>,
+    /// The signal that ended the loop, if one did.
+    signal: Option<i32>,
 }
 
 impl App {
@@ -54,6 +62,7 @@ impl App {
             live: None,
             validation: None,
             fatal: None,
+            signal: None,
         }
     }
 
@@ -65,6 +74,10 @@ impl App {
         }
         if let Some(e) = self.fatal.take() {
             return Err(e);
+        }
+        // As a shell reports a process that a signal ended.
+        if let Some(sig) = self.signal {
+            return Ok(ExitCode::from(128 + sig.clamp(0, 127) as u8));
         }
         if let Some(log) = &self.validation {
             let (errors, warnings) = (log.errors(), log.warnings());
@@ -82,7 +95,17 @@ impl App {
     }
 }
 
-impl ApplicationHandler for App {
+impl ApplicationHandler<i32> for App {
+    /// A signal (src/view/mod.rs): unsaved edits go to the autosave, then
+    /// the loop ends.
+    fn user_event(&mut self, event_loop: &ActiveEventLoop, sig: i32) {
+        self.signal = Some(sig);
+        if let Some(live) = self.live.as_mut() {
+            live.autosave(sig);
+        }
+        event_loop.exit();
+    }
+
     fn resumed(&mut self, event_loop: &ActiveEventLoop) {
         if self.live.is_some() || self.fatal.is_some() {
             return;
@@ -106,6 +129,18 @@ impl ApplicationHandler for App {
 
     fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
         let Some(live) = self.live.as_mut() else { return };
+        // What an edit retired goes as soon as the frames in flight are
+        // done, idle or not; the next frame shows the counts.
+        let before = live.device.retired_pending();
+        match live.presenter.collect() {
+            Ok(true) => {
+                let t = Instant::now() + Duration::from_millis(10);
+                live.wake_at = Some(live.wake_at.map_or(t, |w| w.min(t)));
+            }
+            Ok(false) if before > 0 => live.window.request_redraw(),
+            Ok(false) => {}
+            Err(e) => return self.fail(event_loop, e),
+        }
         // Asleep until the next event, or until egui wants to repaint.
         match live.wake_at {
             Some(t) if t <= Instant::now() => {
@@ -158,6 +193,12 @@ struct Live {
     still_due: Option<Instant>,
     /// The running export, if any.
     export: Option<figure::ExportJob>,
+    /// The quit prompt is shown (a quit with unsaved edits).
+    prompt: bool,
+    /// The prompt was answered: the loop ends after this frame.
+    quit: bool,
+    /// An autosave newer than the style, offered until answered.
+    autosave: Option<(PathBuf, Style)>,
     /// Whether the window has the keyboard focus (keys arrive only then).
     focused: bool,
     trace: bool,
@@ -290,6 +331,14 @@ impl Live {
             .style
             .clone()
             .unwrap_or_else(|| PathBuf::from("projtex-style.json"));
+        let autosave = match super::prompts::offer(&save_path) {
+            Some(Ok(a)) => Some(a),
+            Some(Err(e)) => {
+                message.get_or_insert(format!("the autosave cannot be restored: {e}"));
+                None
+            }
+            None => None,
+        };
         let live = Self {
             egui_state,
             egui,
@@ -320,6 +369,9 @@ impl Live {
             still_samples,
             still_due: None,
             export: None,
+            prompt: false,
+            quit: false,
+            autosave,
             focused: false,
             trace,
             segment: args.segment,
@@ -379,10 +431,16 @@ impl Live {
     fn window_event(&mut self, event_loop: &ActiveEventLoop, event: WindowEvent) -> Result<()> {
         match &event {
             WindowEvent::CloseRequested => {
-                event_loop.exit();
+                self.request_quit(event_loop);
                 return Ok(());
             }
-            WindowEvent::RedrawRequested => return self.redraw(),
+            WindowEvent::RedrawRequested => {
+                self.redraw()?;
+                if self.quit {
+                    event_loop.exit();
+                }
+                return Ok(());
+            }
             WindowEvent::Resized(_) | WindowEvent::ScaleFactorChanged { .. } => {
                 let _ = self.egui_state.on_window_event(&self.window, &event);
                 self.window.request_redraw();
@@ -411,7 +469,7 @@ impl Live {
                 let typing = self.egui.text_edit_focused();
                 match k.key_without_modifiers() {
                     WKey::Character(c) if m.ctrl && c.eq_ignore_ascii_case("q") => {
-                        event_loop.exit();
+                        self.request_quit(event_loop);
                         return Ok(());
                     }
                     WKey::Character(c) if m.ctrl && c.eq_ignore_ascii_case("s") && !typing => {
@@ -458,17 +516,16 @@ impl Live {
             }
             Input::Key(_) => !self.egui.text_edit_focused(),
         };
+        // While the quit prompt is up, only moves reach the session.
+        let to_session = to_session && (!self.prompt || matches!(input, Input::CursorMoved(_) | Input::Modifiers(_)));
         if !to_session {
             return Ok(());
         }
         let moved = matches!(input, Input::CursorMoved(_));
         let bare_move = moved && !gesture;
-        if !moved {
-            // A press may render (to pick) and a selection change replaces
-            // the display pass and its output image: frames in flight must
-            // be done with them first. Moves do neither.
-            self.presenter.wait_frames()?;
-        }
+        // A press may render (to pick) and a selection change replaces the
+        // display pass and its output image: the device's deletion queue
+        // keeps the old image until the frames in flight are done with it.
         let events = self.translator.translate(&input, Instant::now());
         for e in &events {
             log::debug!("session event {e:?}");
@@ -494,7 +551,6 @@ impl Live {
             return;
         }
         let opened = load_scene_segmented(Some(path), self.segment).and_then(|scene| {
-            self.presenter.wait_frames()?;
             let extent = [self.layout.image[2], self.layout.image[3]];
             new_session(
                 &self.device,
@@ -573,21 +629,33 @@ impl Live {
     }
 
     fn apply(&mut self, a: Action) {
-        // As for input events: an edit may replace what frames in flight read.
-        if let Err(e) = self.presenter.wait_frames() {
-            self.report(e);
-            return;
-        }
         let r = match a {
             Action::Event(e) => self.session.handle(&e),
             Action::SetObjects(ids, patch) => self.session.set_objects(&ids, &patch),
             Action::ResetSelected => self.session.reset_selected(),
-            Action::Scene(settings) => self.session.set_scene_settings(settings),
+            Action::Scene(settings) => {
+                let samples = settings.display.samples;
+                let r = self.session.set_scene_settings(settings);
+                // The idle frame follows a sample count set in the panel.
+                if let (Ok(()), Some(n)) = (&r, samples) {
+                    self.still_samples = n;
+                }
+                r
+            }
             Action::Save(p) => {
                 self.save(&p);
                 Ok(())
             }
             Action::Export(r) => self.export(r),
+            Action::Autosave(restore) => {
+                let offered = self.autosave.take();
+                match offered {
+                    Some((path, style)) if restore => self.session.restore(&style).map(|()| {
+                        self.panel.message = Some((format!("restored {}", path.display()), false));
+                    }),
+                    _ => Ok(()),
+                }
+            }
         };
         if let Err(e) = r {
             self.report(e);
@@ -597,6 +665,7 @@ impl Live {
 
     /// One frame: the panel, the scene if it changed, then the window.
     fn redraw(&mut self) -> Result<()> {
+        let started = Instant::now();
         let size = size_of(self.window.inner_size());
         self.presenter.resize(size);
         if self.presenter.minimised() {
@@ -610,8 +679,11 @@ impl Live {
             device: &self.device.name,
             unsaved: self.unsaved(),
             exporting: self.export.as_ref().map(|j| j.line()),
+            autosave: self.autosave.as_ref().map(|a| a.0.as_path()),
         };
         let (session, panel_state, shown) = (&self.session, &mut self.panel, self.panel_shown);
+        let prompt = self.prompt;
+        let mut answer = None;
         let full = self.egui.run_ui(raw, |ui| {
             if shown {
                 egui::Panel::right("panel")
@@ -619,12 +691,23 @@ impl Live {
                     .exact_size(PANEL_POINTS)
                     .show(ui, |ui| actions = panel::show(ui, session, &info, panel_state));
             }
+            if prompt {
+                let path = panel_state.save_path.clone();
+                answer = super::prompts::quit_prompt(ui.ctx(), &path, panel_state);
+            }
         });
         self.egui_state
             .handle_platform_output(&self.window, full.platform_output);
-        let acted = !actions.is_empty();
-        for a in actions {
-            self.apply(a);
+        let acted = !actions.is_empty() || answer.is_some();
+        if acted {
+            let t = Instant::now();
+            for a in actions {
+                self.apply(a);
+            }
+            self.stats.edit_ms = Some(t.elapsed().as_secs_f64() * 1e3);
+        }
+        if let Some(c) = answer {
+            self.answer_prompt(c);
         }
 
         let lay = layout(size, self.panel_shown, ppp);
@@ -637,12 +720,10 @@ impl Live {
         self.layout = lay;
         let has_image = extent[0] > 0 && extent[1] > 0;
         if has_image && extent != self.session.extent() {
-            self.presenter.wait_frames()?;
             self.session.resize(extent)?;
             self.output_last = Access::Nothing;
         }
         if has_image && self.dirty {
-            self.presenter.wait_frames()?;
             self.session.drop_still();
             let out = self.session.render(FrameRequest::default())?;
             self.stats.passes = out.passes;
@@ -653,7 +734,6 @@ impl Live {
         let now = Instant::now();
         if has_image && self.still_due.is_some_and(|t| t <= now) && !self.translator.in_gesture() {
             self.still_due = None;
-            self.presenter.wait_frames()?;
             match self.session.render_still(self.still_samples) {
                 Ok(()) => self.output_last = Access::ComputeStorageWrite,
                 Err(e) => {
@@ -690,6 +770,7 @@ impl Live {
                 if has_image && self.output_last != Access::Nothing {
                     self.output_last = Access::TransferRead;
                 }
+                self.stats.cpu_ms = started.elapsed().as_secs_f64() * 1e3;
                 self.stats.presented(Instant::now(), ui_ms);
                 if self.trace {
                     self.print_trace();
@@ -714,24 +795,5 @@ impl Live {
         }
         self.poll_export();
         Ok(())
-    }
-
-    fn print_trace(&self) {
-        let message = self.panel.message.as_ref().map(|(m, _)| m.as_str());
-        eprintln!(
-            "{}",
-            trace_line(
-                &self.session,
-                &self.stats,
-                &self.layout,
-                self.window_id,
-                self.focused,
-                PanelTrace {
-                    widgets: &self.panel.widgets,
-                    message,
-                    exporting: self.export.as_ref().map(|j| j.line()).as_deref(),
-                }
-            )
-        );
     }
 }

@@ -7,9 +7,11 @@
 //! - `winit_map`: winit's event types → `input::Input`.
 //! - `present`: blit + panel + present, frames in flight.
 //! - `ui_pass`: egui's meshes on the GPU.
-//! - `panel`: the widget panel.
+//! - `panel`: the widget panel; `style_controls`: its ramp, texture,
+//!   band, contour and scene-wide controls.
 //! - `figure`: the panel's views and Export PNG, and the export's thread.
-//! - `status`: frame rate, per-pass times, and the test trace.
+//! - `prompts`: the quit prompt, the autosave on signals and its offer.
+//! - `status`: frame rate, per-pass times, resources and the test trace.
 //! - `app`: the event loop's handler.
 
 mod app;
@@ -17,7 +19,9 @@ mod figure;
 pub mod input;
 mod panel;
 mod present;
+mod prompts;
 mod status;
+mod style_controls;
 mod ui_pass;
 mod winit_map;
 
@@ -64,7 +68,7 @@ pub fn run(args: ViewArgs) -> Result<ExitCode> {
         Some(p) if p.exists() => crate::style::Style::load(p)?,
         _ => crate::style::Style::default(),
     };
-    let event_loop = match winit::event_loop::EventLoop::new() {
+    let event_loop = match winit::event_loop::EventLoop::<i32>::with_user_event().build() {
         Ok(l) => l,
         Err(e) => {
             log::info!("no window system: {e}");
@@ -73,7 +77,24 @@ pub fn run(args: ViewArgs) -> Result<ExitCode> {
         }
     };
     event_loop.set_control_flow(winit::event_loop::ControlFlow::Wait);
+    forward_signals(event_loop.create_proxy())?;
     let mut handler = app::App::new(args, style);
     event_loop.run_app(&mut handler)?;
     handler.finish()
+}
+
+/// SIGTERM, SIGINT and SIGHUP become events of the loop, which autosaves
+/// unsaved edits before it exits (src/view/prompts.rs): a handler of its
+/// own could not reach the session safely.
+fn forward_signals(proxy: winit::event_loop::EventLoopProxy<i32>) -> Result<()> {
+    use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+    let mut signals = signal_hook::iterator::Signals::new([SIGTERM, SIGINT, SIGHUP])?;
+    std::thread::Builder::new().name("signals".into()).spawn(move || {
+        for sig in signals.forever() {
+            if proxy.send_event(sig).is_err() {
+                break;
+            }
+        }
+    })?;
+    Ok(())
 }

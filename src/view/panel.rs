@@ -6,7 +6,7 @@
 //! are edited live in the panel and become one edit when the drag ends;
 //! typed values become one edit when committed.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use egui::{Color32, ComboBox, DragValue, Pos2, Sense, Stroke, Ui, Vec2};
 use glam::DVec3;
@@ -17,6 +17,7 @@ use crate::shading::ShadingModel;
 use crate::transfer::{Interpolation, TransferFn};
 
 use super::status::FrameStats;
+use super::style_controls;
 
 /// Width of the panel in points.
 pub const PANEL_POINTS: f32 = 320.0;
@@ -34,6 +35,8 @@ pub enum Action {
     Scene(SceneSettings),
     Save(PathBuf),
     Export(super::figure::ExportRequest),
+    /// Restore the offered autosave (`true`), or ignore it.
+    Autosave(bool),
 }
 
 /// What the panel keeps between frames.
@@ -50,6 +53,13 @@ pub struct PanelState {
     pub(super) curve_drag: Option<(Vec<[f64; 2]>, usize)>,
     /// Where named widgets were drawn (points), for the window tests.
     pub widgets: Vec<(&'static str, [f32; 4])>,
+    /// A refusal shown beside the field it names.
+    pub field_error: Option<(&'static str, String)>,
+    /// A colour being picked, by widget name, until it is committed.
+    pub(super) pending_color: Option<(&'static str, [f32; 3])>,
+    /// The texture image field, and the object it was filled for.
+    pub texture_path: String,
+    pub(super) texture_for: Option<u32>,
     pub export: super::figure::ExportForm,
 }
 
@@ -60,6 +70,8 @@ pub struct PanelInfo<'a> {
     pub unsaved: bool,
     /// The running export's progress line.
     pub exporting: Option<String>,
+    /// An autosave newer than the style, offered until answered.
+    pub autosave: Option<&'a std::path::Path>,
 }
 
 pub fn show(ui: &mut Ui, session: &Session, info: &PanelInfo<'_>, st: &mut PanelState) -> Vec<Action> {
@@ -70,6 +82,9 @@ pub fn show(ui: &mut Ui, session: &Session, info: &PanelInfo<'_>, st: &mut Panel
         .resizable(false)
         .show(ui, |ui| status(ui, session, info, st));
     egui::ScrollArea::vertical().show(ui, |ui| {
+        if let Some(p) = info.autosave {
+            super::prompts::autosave_offer(ui, p, st, &mut out);
+        }
         tools(ui, session, st, &mut out);
         ui.separator();
         file(ui, info, st, &mut out);
@@ -210,7 +225,7 @@ fn objects(ui: &mut Ui, session: &Session, st: &mut PanelState, out: &mut Vec<Ac
 
 /// A dragged or typed number: shown as `pending` while dragged, committed
 /// (returned) when the drag ends or a typed value is entered.
-fn number(
+pub(super) fn number(
     ui: &mut Ui,
     st: &mut PanelState,
     name: &'static str,
@@ -226,9 +241,12 @@ fn number(
     if r.changed() {
         st.pending = Some((name, v));
     }
+    // egui updates a typed value with every keystroke: it is committed
+    // when the field loses the focus (Return), a dragged one when the
+    // drag ends, so that either is one edit.
     let dragging = r.dragged() && !r.drag_stopped();
     match st.pending {
-        Some((n, p)) if n == name && !dragging && (r.changed() || r.drag_stopped() || !r.has_focus()) => {
+        Some((n, p)) if n == name && !dragging && (r.drag_stopped() || !r.has_focus()) => {
             st.pending = None;
             (p != current).then_some(p)
         }
@@ -298,7 +316,25 @@ fn selected(ui: &mut Ui, session: &Session, st: &mut PanelState, out: &mut Vec<A
     if let Some(t) = transfer_editor(ui, st, transfer) {
         patch.transfer = Some(t);
     }
+    style_controls::bands_and_lines(ui, session, st, f, &mut patch);
+    if st.texture_for != Some(id) {
+        st.texture_for = Some(id);
+        st.texture_path = f
+            .texture
+            .as_ref()
+            .map_or(String::new(), |t| t.texture.path.display().to_string());
+    }
+    // Images are read relative to the style, confined to its folder.
+    let base = Path::new(st.save_path.trim()).parent().map_or(PathBuf::from("."), |p| {
+        if p.as_os_str().is_empty() {
+            PathBuf::from(".")
+        } else {
+            p.to_owned()
+        }
+    });
+    style_controls::texture(ui, session, st, &base, f, &mut patch);
     projector(ui, st, f, styled, &mut patch);
+    style_controls::fixed_direction(ui, st, styled, &mut patch);
     if patch != ObjectStyle::default() {
         step(out, Step::Set { patch: Box::new(patch) });
     }
@@ -310,7 +346,6 @@ fn transfer_editor(ui: &mut Ui, st: &mut PanelState, t: &TransferFn) -> Option<T
         TransferFn::Gray(_) => "gray",
         TransferFn::Curve { .. } => "curve",
         TransferFn::Image { .. } => "image",
-        // Shown, not edited here: a ramp comes from a style file.
         TransferFn::Colors(_) => "colors",
     };
     let mut chosen = kind;
@@ -320,7 +355,7 @@ fn transfer_editor(ui: &mut Ui, st: &mut PanelState, t: &TransferFn) -> Option<T
         ComboBox::from_id_salt("transfer")
             .selected_text(kind)
             .show_ui(ui, |ui| {
-                for k in ["none", "gray", "curve", "image"] {
+                for k in ["none", "gray", "curve", "image", "colors"] {
                     ui.selectable_value(&mut chosen, k, k);
                 }
             });
@@ -333,6 +368,7 @@ fn transfer_editor(ui: &mut Ui, st: &mut PanelState, t: &TransferFn) -> Option<T
                 points: vec![[0.0, 0.0], [0.5, 0.5], [1.0, 1.0]],
                 interpolation: Interpolation::Smooth,
             }),
+            "colors" => Some(style_controls::default_ramp()),
             _ => {
                 st.message = Some(("type an image path and press Load".into(), false));
                 None
@@ -365,12 +401,7 @@ fn transfer_editor(ui: &mut Ui, st: &mut PanelState, t: &TransferFn) -> Option<T
             }
         }
         TransferFn::Colors(r) => {
-            let stops: Vec<String> = r
-                .stops
-                .iter()
-                .map(|(x, c)| format!("{x} {}", crate::color_ramp::to_hex(*c)))
-                .collect();
-            ui.label(format!("ramp ({:?}): {}", r.space, stops.join(", ")));
+            result = style_controls::ramp_editor(ui, st, r);
         }
         _ => {}
     }
@@ -591,6 +622,7 @@ fn scene_settings(ui: &mut Ui, session: &Session, st: &mut PanelState, out: &mut
                     u.lambda = v;
                 }
                 ui.end_row();
+                style_controls::scene_extras(ui, st, &mut s);
                 for (label, c, names) in [
                     ("background", &mut s.display.background, ["bg_r", "bg_g", "bg_b"]),
                     ("highlight", &mut s.display.highlight, ["hl_r", "hl_g", "hl_b"]),

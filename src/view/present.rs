@@ -3,8 +3,11 @@
 //! over the rest in one render pass, and the image is presented.
 //!
 //! The renderer has one set of targets and waits for its own frames, so
-//! its output image is the one thing shared with the frames in flight:
-//! [`Presenter::wait_frames`] must be called before a new frame writes it.
+//! its output image is the one thing shared with the frames in flight. A
+//! new frame of the renderer writes it after a barrier from the blit (same
+//! queue), and an edit that replaces it leaves the old one to the device's
+//! deletion queue, which the presenter drains as its fences signal
+//! (src/gpu/lifetime.rs): edits never wait for the frames in flight.
 
 use std::sync::Arc;
 
@@ -56,6 +59,10 @@ pub struct Presenter {
     render_pass: RenderPass,
     format: vk::Format,
     frames: Vec<FrameSlot>,
+    /// The serial of the frame each slot submitted last (0: none).
+    serials: Vec<u64>,
+    /// Frames submitted so far.
+    submitted: u64,
     next: usize,
     window: [u32; 2],
     recreate: bool,
@@ -75,12 +82,15 @@ impl Presenter {
             .map_or(vk::Format::B8G8R8A8_UNORM, |s| s.format.format);
         let render_pass = ui_render_pass(device, format)?;
         let ui = UiPass::new(device, render_pass.raw)?;
+        device.defer_destruction(true);
         let mut p = Self {
             ui,
             framebuffers: Vec::new(),
             swapchain,
             render_pass,
             format,
+            serials: vec![0; frames.len()],
+            submitted: 0,
             frames,
             next: 0,
             window,
@@ -119,12 +129,15 @@ impl Presenter {
         self.window[0] == 0 || self.window[1] == 0
     }
 
-    /// Waits until no frame in flight reads the renderer's output.
-    pub fn wait_frames(&self) -> Result<()> {
-        for f in &self.frames {
-            f.wait(&self.device)?;
+    /// Destroys what frames that have finished kept alive, without
+    /// waiting for any; returns whether anything waits still.
+    pub fn collect(&self) -> Result<bool> {
+        for (slot, &serial) in self.frames.iter().zip(&self.serials) {
+            if slot.finished(&self.device)? {
+                self.device.destroy_retired(serial);
+            }
         }
-        Ok(())
+        Ok(self.device.retired_pending() > 0)
     }
 
     fn make_framebuffers(&mut self) -> Result<()> {
@@ -179,6 +192,9 @@ impl Presenter {
         let d = self.device.clone();
         let slot = &self.frames[self.next];
         slot.wait(&d)?;
+        // Everything submitted up to this slot's frame is done with what
+        // was retired before it.
+        d.destroy_retired(self.serials[self.next]);
         let ui_ms = slot.elapsed_ms(&d);
         let Some(chain) = &self.swapchain else {
             // The surface itself has no area (some systems minimise so).
@@ -319,6 +335,9 @@ impl Presenter {
                 .call("vkQueueSubmit")?;
         }
         slot.timed = slot.timestamps.is_some();
+        self.submitted += 1;
+        self.serials[self.next] = self.submitted;
+        d.frame_recorded(self.submitted);
         self.next = (self.next + 1) % FRAMES_IN_FLIGHT;
         let presented = chain.present(index)?;
         self.recreate |= presented.needs_recreate();
@@ -329,8 +348,10 @@ impl Presenter {
 
 impl Drop for Presenter {
     fn drop(&mut self) {
-        // Frames in flight still use the swapchain and the slots.
+        // Frames in flight still use the swapchain and the slots; what
+        // they retired goes now, and from here on objects go at once.
         let _ = self.device.wait_idle();
+        self.device.defer_destruction(false);
     }
 }
 

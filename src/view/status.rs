@@ -22,6 +22,10 @@ pub struct FrameStats {
     pub ui_ms: Option<f64>,
     pub frames: u64,
     pub scene_frames: u64,
+    /// CPU time of the last frame, from taking input to presenting.
+    pub cpu_ms: f64,
+    /// CPU time of the panel's edits in the last frame that had any.
+    pub edit_ms: Option<f64>,
 }
 
 impl FrameStats {
@@ -76,6 +80,40 @@ pub struct PanelTrace<'a> {
     pub message: Option<&'a str>,
     /// The running export's progress line.
     pub exporting: Option<&'a str>,
+    /// The quit prompt, while it is shown.
+    pub prompt: bool,
+    /// A refusal shown beside a field: the field and the message.
+    pub field_error: Option<(&'a str, &'a str)>,
+    /// The autosave offered at start, while it is offered.
+    pub autosave: Option<&'a str>,
+}
+
+/// What the window holds, counted where it is owned: Vulkan objects by
+/// their wrappers, GPU memory by the allocators (renderer and UI), egui's
+/// textures by the UI pass. RSS is reported, never compared: the driver's
+/// own allocations move it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Resources {
+    pub vk_objects: i64,
+    pub gpu_allocations: usize,
+    pub gpu_bytes: u64,
+    pub egui_textures: usize,
+    /// Objects in the deletion queue (counted in `vk_objects` until then).
+    pub retired_pending: usize,
+    pub rss_kb: u64,
+}
+
+/// Resident memory of this process in kB (0 where /proc has none).
+pub fn rss_kb() -> u64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find_map(|l| l.strip_prefix("VmRSS:"))
+                .and_then(|v| v.split_whitespace().next())
+                .and_then(|v| v.parse().ok())
+        })
+        .unwrap_or(0)
 }
 
 /// One frame's state as a JSON line.
@@ -86,6 +124,7 @@ pub fn trace_line(
     window_id: u64,
     focused: bool,
     panel: PanelTrace<'_>,
+    res: Resources,
 ) -> String {
     let sel = session.selection();
     let (errors, warnings) = session.validation().map_or((0, 0), |l| (l.errors(), l.warnings()));
@@ -121,6 +160,17 @@ pub fn trace_line(
         "widgets": panel.widgets.iter().map(|(n, r)| json!({"name": n, "rect": r})).collect::<Vec<_>>(),
         "message": panel.message,
         "exporting": panel.exporting,
+        "prompt": panel.prompt,
+        "field_error": panel.field_error.map(|(n, m)| json!({"name": n, "message": m})),
+        "autosave": panel.autosave,
+        "vk_objects": res.vk_objects,
+        "gpu_allocations": res.gpu_allocations,
+        "gpu_bytes": res.gpu_bytes,
+        "egui_textures": res.egui_textures,
+        "retired_pending": res.retired_pending,
+        "rss_kb": res.rss_kb,
+        "cpu_ms": stats.cpu_ms,
+        "edit_ms": stats.edit_ms,
     });
     format!("trace {v}")
 }

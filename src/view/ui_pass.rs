@@ -19,7 +19,9 @@ pub struct UiPass {
     renderer: Renderer<GpuAllocator>,
     /// Texture uploads record here (egui-ash-renderer waits for each).
     upload_pool: CommandPool,
-    _allocator: Arc<Mutex<Allocator>>,
+    allocator: Arc<Mutex<Allocator>>,
+    /// The egui textures it holds.
+    textures: std::collections::HashSet<egui::TextureId>,
     device: Arc<Device>,
 }
 
@@ -58,7 +60,8 @@ impl UiPass {
         Ok(Self {
             renderer,
             upload_pool: CommandPool::from_raw(device, pool, "ui texture uploads"),
-            _allocator: allocator,
+            allocator,
+            textures: Default::default(),
             device: device.clone(),
         })
     }
@@ -78,6 +81,7 @@ impl UiPass {
         }
         self.device.wait_idle()?;
         for (id, changes) in &delta.set {
+            self.textures.insert(*id);
             for change in changes {
                 self.renderer
                     .set_texture(self.device.queue, self.upload_pool.raw, *id, change)
@@ -95,8 +99,22 @@ impl UiPass {
         self.device.wait_idle()?;
         for id in &delta.free {
             self.renderer.free_texture(*id).context("freeing a UI texture")?;
+            self.textures.remove(id);
         }
         Ok(())
+    }
+
+    /// egui textures alive on the GPU.
+    pub fn textures(&self) -> usize {
+        self.textures.len()
+    }
+
+    /// The UI allocator's allocations and their bytes.
+    pub fn allocation_report(&self) -> (usize, u64) {
+        self.allocator.lock().map_or((0, 0), |a| {
+            let r = a.generate_report();
+            (r.allocations.len(), r.total_allocated_bytes)
+        })
     }
 
     /// Records the meshes; `cmd` is inside the render pass.

@@ -118,6 +118,8 @@ impl<'x> View<'x> {
         };
         let first = v.wait_for("the first frame", |t| t["scene_frames"].as_u64() >= Some(1));
         v.window = first["window_id"].to_string();
+        // With the focus from the start, no later click races its arrival.
+        v.focus();
         v
     }
 
@@ -197,7 +199,15 @@ impl<'x> View<'x> {
     /// Presses keys (space-separated, e.g. `ctrl+z d`); they go to the
     /// window with the focus, and no window manager gives it one.
     pub fn key(&mut self, keys: &str) {
-        // The window drops keys until it has been told it has the focus.
+        self.focus();
+        let mut args = vec!["key"];
+        args.extend(keys.split_whitespace());
+        self.xdotool(&args);
+    }
+
+    /// Gives the window the keyboard focus, which it drops keys without
+    /// (and egui its text focus when it changes).
+    pub fn focus(&mut self) {
         if self.last()["focused"] != true {
             self.act(
                 "the keyboard focus",
@@ -205,9 +215,6 @@ impl<'x> View<'x> {
                 |t| t["focused"] == true,
             );
         }
-        let mut args = vec!["key"];
-        args.extend(keys.split_whitespace());
-        self.xdotool(&args);
     }
 
     /// Does something and waits for a frame drawn after it that satisfies `ok`.
@@ -232,14 +239,28 @@ impl<'x> View<'x> {
             .to_rgb8()
     }
 
-    /// Ctrl+Q, and the exit status with everything it printed.
+    /// Ctrl+Q, and the exit status with everything it printed. Unsaved
+    /// edits make the window ask instead of quitting: a test that leaves
+    /// some answers the prompt ([`View::exit`] after a click on it).
     pub fn quit(mut self) -> (ExitStatus, String) {
         self.key("ctrl+q");
+        self.exit()
+    }
+
+    /// Waits for the window to exit; fails if it asks about unsaved edits.
+    pub fn exit(mut self) -> (ExitStatus, String) {
         let mut child = self.child.take().expect("running");
         let t0 = Instant::now();
         let status = loop {
             if let Some(s) = child.try_wait().expect("waitable") {
                 break s;
+            }
+            // A click on the prompt's answer takes a frame or two; a prompt
+            // still up after that was not answered.
+            if self.last()["prompt"] == true && t0.elapsed() > Duration::from_secs(20) {
+                let _ = child.kill();
+                let _ = child.wait();
+                panic!("the window asks about unsaved edits: {}", self.stderr());
             }
             assert!(t0.elapsed() < PATIENCE, "the window did not quit");
             std::thread::sleep(Duration::from_millis(50));
@@ -247,6 +268,78 @@ impl<'x> View<'x> {
         // The reader thread finishes with the pipe.
         std::thread::sleep(Duration::from_millis(200));
         (status, self.stderr())
+    }
+
+    /// Ctrl+Q over unsaved edits, then Discard in the prompt.
+    pub fn quit_discarding(mut self) -> (ExitStatus, String) {
+        let before = self.last()["frame"].as_u64().unwrap_or(0);
+        self.key("ctrl+q");
+        self.wait_for("the quit prompt", |t| {
+            t["frame"].as_u64() > Some(before) && t["prompt"] == true
+        });
+        // egui lays a new window out on its first frame and shows it on the next.
+        self.settle(Duration::from_millis(300));
+        self.click_widget("quit_discard");
+        self.exit()
+    }
+
+    /// Sends a signal (`TERM`, `INT`, `HUP`) and waits for the exit.
+    pub fn signal(self, name: &str) -> (ExitStatus, String) {
+        let s = Command::new("kill")
+            .args([&format!("-{name}"), &self.pid().to_string()])
+            .status()
+            .expect("kill runs");
+        assert!(s.success(), "kill -{name} failed");
+        self.exit()
+    }
+
+    /// Scrolls the panel until a named widget is clear of its edges (the
+    /// status line at the bottom covers the last rows); its centre.
+    pub fn reveal(&mut self, name: &str) -> [u32; 2] {
+        for _ in 0..60 {
+            let [x, y] = self.widget(name);
+            let t = self.last();
+            let h = t["window"][1].as_u64().unwrap() as u32;
+            let panel_x = t["image"][2].as_u64().unwrap() as u32 + 40;
+            if y >= 24 && y + 80 <= h {
+                return [x, y];
+            }
+            let notch = if y < 24 { "4" } else { "5" };
+            self.move_to(panel_x, h / 2);
+            self.xdotool(&["click", notch]);
+            self.settle(Duration::from_millis(150));
+        }
+        panic!("{name} could not be scrolled into view");
+    }
+
+    /// Clicks the centre of a named panel widget.
+    pub fn click_widget(&mut self, name: &str) {
+        let [x, y] = self.reveal(name);
+        self.move_to(x, y);
+        self.xdotool(&["click", "1"]);
+    }
+
+    /// A named panel widget's rectangle: x, y, width, height.
+    pub fn widget_rect(&self, name: &str) -> [f64; 4] {
+        let r = self.widget_json(name);
+        [0, 1, 2, 3].map(|k| r[k].as_f64().unwrap())
+    }
+
+    fn widget_json(&self, name: &str) -> Value {
+        self.last()["widgets"]
+            .as_array()
+            .expect("widgets")
+            .iter()
+            .find(|w| w["name"] == name)
+            .unwrap_or_else(|| panic!("the panel shows {name}: {}", self.last()["widgets"]))["rect"]
+            .clone()
+    }
+
+    /// The centre of a named panel widget, in window pixels.
+    pub fn widget(&self, name: &str) -> [u32; 2] {
+        let r = self.widget_json(name);
+        let c = |k: usize| (r[k].as_f64().unwrap() + r[k + 2].as_f64().unwrap() / 2.0) as u32;
+        [c(0), c(1)]
     }
 }
 
@@ -274,17 +367,6 @@ pub fn cpu_seconds(pid: u32) -> f64 {
         .and_then(|s| s.trim().parse::<f64>().ok())
         .unwrap_or(100.0);
     ticks / hz
-}
-
-/// Resident memory in kB.
-pub fn rss_kb(pid: u32) -> u64 {
-    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).expect("the process is alive");
-    status
-        .lines()
-        .find_map(|l| l.strip_prefix("VmRSS:"))
-        .and_then(|v| v.split_whitespace().next())
-        .and_then(|v| v.parse().ok())
-        .expect("VmRSS")
 }
 
 /// The image area of a window screenshot.

@@ -4,11 +4,14 @@
 //! Each test starts its own Xvfb; outside CI they skip without it.
 
 mod harness;
+mod quitting;
+mod resources;
+mod style_panel;
 
 use std::time::Duration;
 
 use glam::DVec2;
-use harness::{cpu_seconds, differing, image_area, rgb, rss_kb, View, Xvfb};
+use harness::{cpu_seconds, differing, image_area, rgb, View, Xvfb};
 use projtex::app::{self, RenderJob};
 use projtex::interact::{Button, Event, Modifiers, Session};
 use projtex::render::settings::DEFAULT_SAMPLES;
@@ -383,8 +386,8 @@ fn orbit_pan_projection_and_named_views_save_a_view_that_render_reproduces() {
 /// A pointer resting over the panel that jumps onto a part and double-clicks
 /// in one xdotool command selects the part: presses are routed by where the
 /// pointer is when pressed, not by the panel's hover of the frame before.
-/// The same for a wheel turn over the image with a text field focused: it
-/// zooms.
+/// The same for a box drag that starts right after such a jump, and for a
+/// wheel turn over the image with a text field focused: it zooms.
 #[test]
 fn a_double_click_right_after_leaving_the_panel_selects_the_part() {
     let Some(x) = Xvfb::start() else { return };
@@ -416,6 +419,40 @@ fn a_double_click_right_after_leaving_the_panel_selects_the_part() {
         },
         |t| t["selection"] == json!([motor]),
     );
+    // A box drag that starts the moment the pointer lands from the panel:
+    // a selection stroke, not a panel drag.
+    let [w, h] = size;
+    let (x0, y0, x1, y1) = (
+        "2".to_string(),
+        "2".to_string(),
+        (w - 2).to_string(),
+        (h - 2).to_string(),
+    );
+    let over = widget_at(&v, "q");
+    v.move_to(over[0], over[1]);
+    v.settle(Duration::from_millis(300));
+    v.act(
+        "a jump onto the canvas and a box drag",
+        |v| {
+            v.xdotool(&[
+                "mousemove",
+                "--window",
+                "WIN",
+                &x0,
+                &y0,
+                "mousedown",
+                "1",
+                "mousemove",
+                "--window",
+                "WIN",
+                &x1,
+                &y1,
+                "mouseup",
+                "1",
+            ])
+        },
+        |t| t["selection"].as_array().is_some_and(|s| s.len() > 10),
+    );
     // A text field focused, then the wheel over the image: a zoom.
     let field = widget_at(&v, "export_path");
     v.move_to(field[0], field[1]);
@@ -434,8 +471,17 @@ fn a_double_click_right_after_leaving_the_panel_selects_the_part() {
 
 /// Clicks a panel field, replaces its text and commits it with Return.
 fn type_into(v: &mut View<'_>, at: [u32; 2], text: &str) {
-    v.move_to(at[0], at[1]);
-    v.xdotool(&["click", "1"]);
+    v.focus();
+    // The field takes the keyboard in the frame that sees the click: keys
+    // sent before that frame would go nowhere.
+    v.act(
+        "a click on the field",
+        |v| {
+            v.move_to(at[0], at[1]);
+            v.xdotool(&["click", "1"]);
+        },
+        |_| true,
+    );
     v.key("ctrl+a");
     v.xdotool(&["type", text]);
     v.xdotool(&["key", "Return"]);
@@ -443,15 +489,7 @@ fn type_into(v: &mut View<'_>, at: [u32; 2], text: &str) {
 
 /// The centre of a named panel widget, in window pixels.
 fn widget_at(v: &View<'_>, name: &str) -> [u32; 2] {
-    let r = v.last()["widgets"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|w| w["name"] == name)
-        .unwrap_or_else(|| panic!("the panel shows {name}"))["rect"]
-        .clone();
-    let c = |k: usize| (r[k].as_f64().unwrap() + r[k + 2].as_f64().unwrap() / 2.0) as u32;
-    [c(0), c(1)]
+    v.widget(name)
 }
 
 /// Export PNG from the panel (its path by default the style's with .png)
@@ -586,69 +624,7 @@ fn idle_window_uses_no_measurable_cpu() {
 }
 
 #[test]
-fn a_long_drag_keeps_memory_flat_and_validation_clean() {
-    let Some(x) = Xvfb::start() else { return };
-    let d = temp_dir("drag");
-    // Small, so that 2,000 frames with validation take a minute or less.
-    let mut v = View::start(&x, &d, &["--width", "400", "--height", "240", "--validate"]);
-    v.act("the panel hidden", |v| v.key("Tab"), |t| t["panel"] == false);
-    let frames = |v: &View<'_>| v.last()["scene_frames"].as_u64().unwrap();
-    let start = frames(&v);
-    let (cx, cy) = (200.0f64, 120.0f64);
-    v.move_to(cx as u32, cy as u32);
-    v.xdotool(&["mousedown", "3"]);
-    // (frames drawn, RSS) after each batch of moves.
-    let mut samples: Vec<(u64, u64)> = Vec::new();
-    let mut k = 0u32;
-    // Right drag (orbit) around a circle: every move is a camera move.
-    while frames(&v) < start + 2000 {
-        let mut args: Vec<String> = Vec::new();
-        for _ in 0..25 {
-            k += 1;
-            let a = k as f64 * 0.05;
-            let (px, py) = (cx + 50.0 * a.cos(), cy + 50.0 * a.sin());
-            args.extend(["mousemove", "--window", "WIN"].map(String::from));
-            args.push((px as u32).to_string());
-            args.push((py as u32).to_string());
-            args.extend(["sleep", "0.004"].map(String::from));
-        }
-        v.xdotool(&args.iter().map(String::as_str).collect::<Vec<_>>());
-        samples.push((frames(&v) - start, rss_kb(v.pid())));
-        assert!(k < 400_000, "2,000 frames never came");
-    }
-    v.xdotool(&["mouseup", "3"]);
-    // The driver's allocations come and go: RSS moves between levels 5 to
-    // 15 MB apart for tens of frames at a time, and its floor steps by a
-    // few MB now and then (both seen in CI). A leak raises the floor in
-    // every stretch of frames, a step once. So after a warm-up of 300
-    // frames, each quarter's floor (10th percentile) is taken: RSS has
-    // leaked when the floor rose in every quarter and by over 3 MB in all
-    // (a leak of 4 kB a frame would add 6.8 MB).
-    let floor = |lo: u64, hi: u64| {
-        let mut v: Vec<u64> = samples.iter().filter(|s| s.0 >= lo && s.0 < hi).map(|s| s.1).collect();
-        assert!(!v.is_empty(), "samples in frames {lo}..{hi}");
-        v.sort_unstable();
-        v[v.len() / 10]
-    };
-    let floors: Vec<u64> = [(300, 725), (725, 1150), (1150, 1575), (1575, u64::MAX)]
-        .iter()
-        .map(|&(lo, hi)| floor(lo, hi))
-        .collect();
-    let growth = floors[3] as i64 - floors[0] as i64;
-    let rising = floors.windows(2).all(|w| w[1] > w[0] + 256);
-    eprintln!("RSS floors per quarter of frames 300–2000: {floors:?} kB ({growth:+} kB)");
-    assert!(
-        !(rising && growth > 3072),
-        "RSS grew by {growth} kB in every quarter: {samples:?}"
-    );
-    let (status, err) = v.quit();
-    assert!(status.success(), "{err}");
-    assert!(err.contains("validation: 0 error(s), 0 warning(s)"), "{err}");
-    std::fs::remove_dir_all(&d).ok();
-}
-
-#[test]
-fn a_scene_that_fails_to_load_keeps_the_built_in_one_and_quitting_reminds_of_unsaved_edits() {
+fn a_scene_that_fails_to_load_keeps_the_built_in_one_and_quitting_reminds_of_discarded_edits() {
     let Some(x) = Xvfb::start() else { return };
     let d = temp_dir("unsaved");
     std::fs::write(d.join("broken.gltf"), "{ not json").unwrap();
@@ -678,7 +654,7 @@ fn a_scene_that_fails_to_load_keeps_the_built_in_one_and_quitting_reminds_of_uns
         },
         |t| t["undo"] == 1,
     );
-    let (status, err) = v.quit();
+    let (status, err) = v.quit_discarding();
     assert!(status.success(), "{err}");
     let notes: Vec<&str> = err.lines().filter(|l| l.contains("unsaved")).collect();
     assert_eq!(notes.len(), 1, "one line about unsaved edits: {err}");
@@ -799,83 +775,5 @@ fn frame_rate_while_orbiting() {
             ms("display")
         );
     }
-    std::fs::remove_dir_all(&d).ok();
-}
-
-#[test]
-fn dragging_a_transfer_curve_point_in_the_panel_edits_the_selected_part() {
-    let Some(x) = Xvfb::start() else { return };
-    let d = temp_dir("curve");
-    let style = d.join("mixed.json");
-    std::fs::copy(
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/shading-mixed.json"),
-        &style,
-    )
-    .unwrap();
-    let mut v = View::start(
-        &x,
-        &d,
-        &[
-            "--width",
-            "800",
-            "--height",
-            "700",
-            "--samples",
-            "1",
-            "--style",
-            style.to_str().unwrap(),
-        ],
-    );
-    v.settle(Duration::from_millis(300));
-    let size = image_size(&v.last());
-    let (pump, at, ids) = known_part(size, "pump_body");
-    v.act(
-        "a double click on the pump",
-        |v| double_click(v, at),
-        |t| t["selection"] == json!([pump]),
-    );
-    v.settle(Duration::from_millis(300));
-    let before = image_area(&v.screenshot(), &v.last());
-    let r: Vec<f64> = v.last()["widgets"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|w| w["name"] == "curve")
-        .expect("the panel shows the pump's curve")["rect"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect();
-    // The middle control point, (0.5, 0.75), dragged down to (0.5, 0.2).
-    let px = (r[0] + 0.5 * r[2]) as u32;
-    let y = |g: f64| (r[1] + (1.0 - g) * r[3]) as u32;
-    v.act(
-        "a curve point dragged",
-        |v| {
-            v.move_to(px, y(0.75));
-            v.xdotool(&["mousedown", "1"]);
-            // The panel sees a drag only across frames: one move a frame.
-            for k in 1..=8 {
-                std::thread::sleep(Duration::from_millis(60));
-                v.move_to(px, y(0.75 - 0.55 * k as f64 / 8.0));
-            }
-            std::thread::sleep(Duration::from_millis(60));
-            v.xdotool(&["mouseup", "1"]);
-        },
-        |t| t["undo"] == 1,
-    );
-    v.move_to(size[0] / 2, 2);
-    v.settle(Duration::from_millis(300));
-    let after = image_area(&v.screenshot(), &v.last());
-    let (on, off) = changes(&before, &after, &ids, pump);
-    assert!(on > 0.2, "the curve edit changed only {:.1}% of the pump", on * 100.0);
-    assert!(
-        off <= SAME,
-        "the curve edit changed {:.3}% of other pixels",
-        off * 100.0
-    );
-    let (status, err) = v.quit();
-    assert!(status.success(), "{err}");
     std::fs::remove_dir_all(&d).ok();
 }

@@ -53,7 +53,8 @@ impl Session {
         self.cancel_gesture()?;
         let objects: Vec<usize> = self.selection.ids().iter().map(|&id| id as usize - 1).collect();
         let before: Vec<ObjectStyle> = objects.iter().map(|&k| self.per_object[k].clone()).collect();
-        let after: Vec<ObjectStyle> = objects.iter().map(|&k| self.loaded[k].clone()).collect();
+        let base = self.baseline(&self.original);
+        let after: Vec<ObjectStyle> = objects.iter().map(|&k| base[k].clone()).collect();
         self.apply(&objects, &after)?;
         self.history.push(Edit {
             label: "reset".into(),
@@ -103,6 +104,8 @@ impl Session {
             edges: self.style.look.edges,
             unsharp: self.style.look.unsharp,
             display: self.style.look.display,
+            contrast: self.style.contrast,
+            transfer_texels: self.style.look.transfer_texels,
         }
     }
 
@@ -111,6 +114,9 @@ impl Session {
     /// the current feature sets); saving writes them.
     pub fn set_scene_settings(&mut self, s: SceneSettings) -> Result<()> {
         check_scene_settings(&s)?;
+        if s.contrast != self.style.contrast {
+            return self.set_contrast(s);
+        }
         self.cancel_gesture()?;
         let before = self.scene_settings();
         self.apply_scene(s)?;
@@ -130,6 +136,7 @@ impl Session {
         }
         let mut style = self.style.clone();
         (style.look.edges, style.look.unsharp, style.look.display) = (s.edges, s.unsharp, s.display);
+        (style.contrast, style.look.transfer_texels) = (s.contrast, s.transfer_texels);
         let renderer = Renderer::new(
             &self.device,
             &self.scene,
@@ -140,11 +147,9 @@ impl Session {
         .context("setting up the renderer for the new scene settings")?;
         self.replace_renderer(renderer);
         self.style = style;
-        (
-            self.original.look.edges,
-            self.original.look.unsharp,
-            self.original.look.display,
-        ) = (s.edges, s.unsharp, s.display);
+        let o = &mut self.original;
+        (o.look.edges, o.look.unsharp, o.look.display) = (s.edges, s.unsharp, s.display);
+        (o.contrast, o.look.transfer_texels) = (s.contrast, s.transfer_texels);
         Ok(())
     }
 
@@ -158,7 +163,22 @@ impl Session {
 }
 
 /// The ranges a style file allows for the scene-wide settings.
-fn check_scene_settings(s: &SceneSettings) -> Result<()> {
+pub(super) fn check_scene_settings(s: &SceneSettings) -> Result<()> {
+    if !crate::look::Look::TRANSFER_TEXELS.contains(&s.transfer_texels) {
+        bail!(
+            "transfer_texels: {} is out of range: expected {:?}",
+            s.transfer_texels,
+            crate::look::Look::TRANSFER_TEXELS
+        );
+    }
+    if let Some(n) = s.display.samples {
+        if !crate::render::settings::SAMPLE_COUNTS.contains(&n) {
+            bail!(
+                "display.samples: {n} is not one of {:?}",
+                crate::render::settings::SAMPLE_COUNTS
+            );
+        }
+    }
     let e = &s.edges;
     let u = &s.unsharp;
     let checks = [

@@ -114,6 +114,18 @@ impl Renderer {
         Ok(())
     }
 
+    /// Whether object `k` can take feature set `f` with transfer function
+    /// `t` by [`Renderer::update_features`], without a new renderer: its
+    /// shading pipeline, contour lines, colour ramps, formula and texture
+    /// (textures are fixed per renderer) are all built in.
+    pub fn can_take(&self, k: usize, f: &FeatureSet, t: &TransferFn) -> bool {
+        self.supports_shading(f.shading)
+            && (f.contours.is_none() || self.contours.is_some())
+            && (!matches!(t, TransferFn::Colors(_)) || self.plan.uses_ramps())
+            && (f.gradient.formula != Formula::PaperListing || self.paper_listing)
+            && self.textures.get(k) == Some(&f.texture)
+    }
+
     /// Whether objects are fed indirectly (`ObjectFeed`).
     pub fn indirect(&self) -> bool {
         self.feed.is_some()

@@ -1,0 +1,55 @@
+//! Quitting without losing work: Ctrl+Q and the close button ask over
+//! unsaved edits; a signal writes them to the autosave beside the style.
+
+use std::path::{Path, PathBuf};
+
+use winit::event_loop::ActiveEventLoop;
+
+use super::{snapshot, Live};
+use crate::view::prompts::{autosave_path, signal_name, QuitChoice};
+
+impl Live {
+    /// Ctrl+Q or the window's close button: at once without unsaved
+    /// edits, else after the prompt's answer.
+    pub(super) fn request_quit(&mut self, event_loop: &ActiveEventLoop) {
+        if self.unsaved() {
+            self.prompt = true;
+            self.window.request_redraw();
+        } else {
+            event_loop.exit();
+        }
+    }
+
+    /// Writes unsaved edits to the autosave beside the style (atomically)
+    /// and says so; a signal is ending the window.
+    pub(super) fn autosave(&mut self, sig: i32) {
+        let name = signal_name(sig);
+        if !self.unsaved() {
+            eprintln!("{name}: no unsaved edits");
+            return;
+        }
+        let path = autosave_path(Path::new(self.panel.save_path.trim()));
+        match self.session.save_style(&path) {
+            Ok(()) => {
+                eprintln!("{name}: unsaved edits written to {}", path.display());
+                // The edits are safe; the note on quitting would say otherwise.
+                self.saved = snapshot(&self.session);
+            }
+            Err(e) => eprintln!("{name}: the unsaved edits could not be written: {e:#}"),
+        }
+    }
+
+    pub(super) fn answer_prompt(&mut self, c: QuitChoice) {
+        match c {
+            QuitChoice::Save => {
+                let p = PathBuf::from(self.panel.save_path.trim());
+                self.save(&p);
+                // A failed save keeps the window and says why.
+                self.quit = !self.unsaved();
+                self.prompt = !self.quit;
+            }
+            QuitChoice::Discard => self.quit = true,
+            QuitChoice::Cancel => self.prompt = false,
+        }
+    }
+}

@@ -1,0 +1,109 @@
+//! What the window holds, counted exactly: a long drag, a resize and
+//! repeated edits leave the counts as the warm-up left them.
+
+use super::*;
+
+/// What the window holds, counted by its owners (see `status::Resources`).
+fn resources(t: &Value) -> [u64; 4] {
+    ["vk_objects", "gpu_allocations", "gpu_bytes", "egui_textures"]
+        .map(|k| t[k].as_u64().unwrap_or_else(|| panic!("the trace counts {k}: {t}")))
+}
+
+/// A long drag, a resize and repeated edits leave the Vulkan objects, GPU
+/// allocations and bytes and egui textures exactly as they were after the
+/// warm-up; RSS is printed, never compared (the driver's own allocations
+/// move it by megabytes).
+#[test]
+fn a_long_drag_a_resize_and_edits_leave_every_resource_count_as_it_was() {
+    let Some(x) = Xvfb::start() else { return };
+    let d = temp_dir("drag");
+    // Small, so that 2,000 frames with validation take a minute or less.
+    // One sample per pixel: no anti-aliased frame of its own comes and goes
+    // with idleness, so every count is the live renderer's and the window's.
+    let args = ["--width", "800", "--height", "600", "--samples", "1", "--validate"];
+    let mut v = View::start(&x, &d, &args);
+    let settled = |v: &mut View<'_>| {
+        v.settle(Duration::from_millis(300));
+        v.wait_for("the deletion queue drained", |t| t["retired_pending"] == 0)
+    };
+    // Repeated edits: f typed for the motor ten times, each one edit; the
+    // first may fill what later ones reuse.
+    v.settle(Duration::from_millis(300));
+    let (motor, at, _) = known_part(image_size(&v.last()), "motor_body");
+    v.act(
+        "the motor selected",
+        |v| double_click(v, at),
+        |t| t["selection"] == json!([motor]),
+    );
+    v.settle(Duration::from_millis(300));
+    let f = widget_at(&v, "f");
+    v.act("f typed", |v| type_into(v, f, "1"), |t| t["undo"] == 1);
+    let first = resources(&settled(&mut v));
+    for n in 2..=10u64 {
+        let text = if n % 2 == 1 { "1" } else { "0.5" };
+        v.act("f typed", |v| type_into(v, f, text), |t| t["undo"].as_u64() == Some(n));
+    }
+    let t = settled(&mut v);
+    assert_eq!(resources(&t), first, "ten edits: {t}");
+    v.act(
+        "nothing selected",
+        |v| double_click(v, [2, 2]),
+        |t| t["selection"] == json!([]),
+    );
+    let w = v.window.clone();
+    v.act("the panel hidden", |v| v.key("Tab"), |t| t["panel"] == false);
+    v.act(
+        "a small window",
+        |v| v.xdotool(&["windowsize", &w, "400", "240"]),
+        |t| t["window"] == json!([400, 240]),
+    );
+    let frames = |v: &View<'_>| v.last()["scene_frames"].as_u64().unwrap();
+    let start = frames(&v);
+    let (cx, cy) = (200.0f64, 120.0f64);
+    v.move_to(cx as u32, cy as u32);
+    v.xdotool(&["mousedown", "3"]);
+    let mut at_300 = None;
+    let mut k = 0u32;
+    // Right drag (orbit) around a circle: every move is a camera move.
+    while frames(&v) < start + 2000 {
+        let mut args: Vec<String> = Vec::new();
+        for _ in 0..25 {
+            k += 1;
+            let a = k as f64 * 0.05;
+            let (px, py) = (cx + 50.0 * a.cos(), cy + 50.0 * a.sin());
+            args.extend(["mousemove", "--window", "WIN"].map(String::from));
+            args.push((px as u32).to_string());
+            args.push((py as u32).to_string());
+            args.extend(["sleep", "0.004"].map(String::from));
+        }
+        v.xdotool(&args.iter().map(String::as_str).collect::<Vec<_>>());
+        if at_300.is_none() && frames(&v) >= start + 300 {
+            let t = v.last();
+            at_300 = Some((resources(&t), t["rss_kb"].as_u64().unwrap()));
+        }
+        assert!(k < 400_000, "2,000 frames never came");
+    }
+    let t = v.last();
+    let (warm, rss_warm) = at_300.expect("frame 300 came before frame 2,000");
+    assert_eq!(resources(&t), warm, "frame 2,000 against frame 300: {t}");
+    v.xdotool(&["mouseup", "3"]);
+    eprintln!(
+        "RSS: {rss_warm} kB at frame 300, {} kB at frame 2,000 (reported, not compared)",
+        t["rss_kb"]
+    );
+
+    // A resize there and back: the targets are made again, the old ones go.
+    for (ww, hh) in [("520", "300"), ("400", "240")] {
+        v.act(
+            "a resize",
+            |v| v.xdotool(&["windowsize", &w, ww, hh]),
+            |t| t["window"] == json!([ww.parse::<u32>().unwrap(), hh.parse::<u32>().unwrap()]),
+        );
+    }
+    let t = settled(&mut v);
+    assert_eq!(resources(&t), warm, "after the resize: {t}");
+    let (status, err) = v.quit_discarding();
+    assert!(status.success(), "{err}");
+    assert!(err.contains("validation: 0 error(s), 0 warning(s)"), "{err}");
+    std::fs::remove_dir_all(&d).ok();
+}
