@@ -647,6 +647,10 @@ impl Live {
                 Ok(())
             }
             Action::Export(r) => self.export(r),
+            Action::View(view) => {
+                self.session.set_view(view);
+                Ok(())
+            }
             Action::Autosave(restore) => {
                 let offered = self.autosave.take();
                 match offered {
@@ -684,6 +688,8 @@ impl Live {
         let (session, panel_state, shown) = (&self.session, &mut self.panel, self.panel_shown);
         let prompt = self.prompt;
         let mut answer = None;
+        // Drawn this frame, by the panel or the prompt (either may be absent).
+        panel_state.widgets.clear();
         let full = self.egui.run_ui(raw, |ui| {
             if shown {
                 egui::Panel::right("panel")

@@ -12,8 +12,9 @@ use std::time::Instant;
 use anyhow::{bail, Context, Result};
 use egui::{ComboBox, DragValue, Ui};
 
-use super::panel::{remember, Action, PanelState};
+use super::panel::{number, remember, Action, PanelState};
 use crate::app::{self, RenderJob};
+use crate::framing::ProjectionKind;
 use crate::gpu::Device;
 use crate::interact::session::NAMED_VIEW_KEYS;
 use crate::interact::{Event, Key, Modifiers, Session};
@@ -72,6 +73,7 @@ pub fn show(ui: &mut Ui, session: &Session, st: &mut PanelState, exporting: Opti
             key(out, 'o');
         }
     });
+    view_numbers(ui, session, st, out);
     let image = session.extent();
     let f = &mut st.export;
     let mut widgets = Vec::new();
@@ -116,6 +118,58 @@ pub fn show(ui: &mut Ui, session: &Session, st: &mut PanelState, exporting: Opti
     }
     for (name, r) in widgets {
         remember(st, name, &r);
+    }
+}
+
+/// The saved view's numbers: the orbit, and the perspective field of view
+/// or the orthographic height (the mouse pans the target).
+fn view_numbers(ui: &mut Ui, session: &Session, st: &mut PanelState, out: &mut Vec<Action>) {
+    let now = session.view();
+    let mut v = now;
+    ui.horizontal(|ui| {
+        ui.label("az");
+        if let Some(a) = number(ui, st, "view_azimuth", now.orbit.azimuth_deg, |x| {
+            DragValue::new(x).speed(0.5).suffix("°")
+        }) {
+            v.orbit.azimuth_deg = a;
+        }
+        ui.label("el");
+        if let Some(e) = number(ui, st, "view_elevation", now.orbit.elevation_deg, |x| {
+            DragValue::new(x).range(-90.0..=90.0).speed(0.5).suffix("°")
+        }) {
+            v.orbit.elevation_deg = e;
+        }
+        ui.label("zoom");
+        if let Some(z) = number(ui, st, "view_zoom", now.orbit.zoom, |x| {
+            DragValue::new(x).range(1e-3..=1e3).speed(0.01)
+        }) {
+            v.orbit.zoom = z;
+        }
+    });
+    ui.horizontal(|ui| match now.projection {
+        ProjectionKind::Perspective => {
+            ui.label("field of view");
+            if let Some(f) = number(ui, st, "view_fov_y", now.fov_y_deg, |x| {
+                DragValue::new(x)
+                    .range(crate::framing::FOV_Y_DEG)
+                    .speed(0.2)
+                    .suffix("°")
+            }) {
+                v.fov_y_deg = f;
+            }
+        }
+        ProjectionKind::Orthographic => {
+            ui.label("height");
+            let h = session.camera().frame_height();
+            if let Some(h) = number(ui, st, "view_height", h, |x| {
+                DragValue::new(x).range(1e-9..=f64::MAX).speed(h * 0.005)
+            }) {
+                v.height = Some(h);
+            }
+        }
+    });
+    if v != now {
+        out.push(Action::View(v));
     }
 }
 

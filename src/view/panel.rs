@@ -37,6 +37,8 @@ pub enum Action {
     Export(super::figure::ExportRequest),
     /// Restore the offered autosave (`true`), or ignore it.
     Autosave(bool),
+    /// A view typed in the figure section (camera moves are no edits).
+    View(crate::framing::ViewSpec),
 }
 
 /// What the panel keeps between frames.
@@ -76,7 +78,6 @@ pub struct PanelInfo<'a> {
 
 pub fn show(ui: &mut Ui, session: &Session, info: &PanelInfo<'_>, st: &mut PanelState) -> Vec<Action> {
     let mut out = Vec::new();
-    st.widgets.clear();
     // The status line stays at the bottom; the rest scrolls above it.
     egui::Panel::bottom("status")
         .resizable(false)

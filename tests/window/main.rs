@@ -482,6 +482,8 @@ fn type_into(v: &mut View<'_>, at: [u32; 2], text: &str) {
         },
         |_| true,
     );
+    // A DragValue turns into its text field in the frame after that.
+    v.settle(Duration::from_millis(150));
     v.key("ctrl+a");
     v.xdotool(&["type", text]);
     v.xdotool(&["key", "Return"]);

@@ -25,8 +25,8 @@ fn start<'x>(x: &'x Xvfb, d: &std::path::Path, style: &std::path::Path) -> View<
     v
 }
 
-/// `f = 1` typed for the motor: one unsaved edit.
-fn edit(v: &mut View<'_>) {
+/// `f` typed for the motor (a value it does not have): one unsaved edit.
+fn edit(v: &mut View<'_>, f_value: &str) {
     let size = image_size(&v.last());
     let (motor, at, _) = known_part(size, "motor_body");
     v.act(
@@ -37,7 +37,7 @@ fn edit(v: &mut View<'_>) {
     // egui lays out the new section in one frame and shows it in the next.
     v.settle(Duration::from_millis(300));
     let f = widget_at(v, "f");
-    v.act("f = 1 typed", |v| type_into(v, f, "1"), |t| t["undo"] == 1);
+    v.act("f typed", |v| type_into(v, f, f_value), |t| t["undo"] == 1);
 }
 
 fn ask(v: &mut View<'_>) {
@@ -52,7 +52,7 @@ fn quitting_with_unsaved_edits_asks_and_cancel_save_and_discard_do_what_they_say
     let d = temp_dir("quit");
     let style = d.join("s.json");
     let mut v = start(&x, &d, &style);
-    edit(&mut v);
+    edit(&mut v, "1");
     // Cancel: the window stays, the edit with it.
     ask(&mut v);
     v.act("cancel", |v| v.click_widget("quit_cancel"), |t| t["prompt"] == false);
@@ -68,9 +68,10 @@ fn quitting_with_unsaved_edits_asks_and_cancel_save_and_discard_do_what_they_say
     let saved = Style::load(&style).unwrap();
     assert_eq!(saved.overrides.len(), 1, "the motor's edit is saved");
 
-    // Discard: nothing written, and the note says so.
+    // Discard: nothing written, and the note says so. (The saved style
+    // has f = 1 for the motor.)
     let mut v = start(&x, &d, &style);
-    edit(&mut v);
+    edit(&mut v, "0.5");
     let before = std::fs::read(&style).unwrap();
     ask(&mut v);
     v.click_widget("quit_discard");
@@ -88,7 +89,7 @@ fn a_signal_autosaves_unsaved_edits_and_the_next_start_offers_them() {
     let style = d.join("s.json");
     let auto = d.join("s.autosave.json");
     let mut v = start(&x, &d, &style);
-    edit(&mut v);
+    edit(&mut v, "1");
     let edited = image_area(&v.screenshot(), &v.last());
     let (status, err) = v.signal("TERM");
     assert_eq!(status.code(), Some(128 + 15), "{err}");

@@ -102,6 +102,12 @@ fn a_long_drag_a_resize_and_edits_leave_every_resource_count_as_it_was() {
     }
     let t = settled(&mut v);
     assert_eq!(resources(&t), warm, "after the resize: {t}");
+    // The prompt needs more room than 400×240 gives it.
+    v.act(
+        "a larger window",
+        |v| v.xdotool(&["windowsize", &w, "800", "600"]),
+        |t| t["window"] == json!([800, 600]),
+    );
     let (status, err) = v.quit_discarding();
     assert!(status.success(), "{err}");
     assert!(err.contains("validation: 0 error(s), 0 warning(s)"), "{err}");
