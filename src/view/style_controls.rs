@@ -19,13 +19,15 @@ use crate::projected_texture::{ProjectedTexture, MAX_REPEAT};
 use crate::style::values::Named;
 use crate::transfer::TransferFn;
 
-/// A combo box over every value of a named setting.
+/// A combo box over every value of a named setting; while it is open,
+/// each item is a widget `NAME=VALUE`.
 fn choice<T: Named + PartialEq>(ui: &mut Ui, st: &mut PanelState, name: &'static str, value: &mut T) {
     let r = ComboBox::from_id_salt(name)
         .selected_text(value.name())
         .show_ui(ui, |ui| {
             for &t in T::ALL {
-                ui.selectable_value(value, t, t.name());
+                let r = ui.selectable_value(value, t, t.name());
+                remember(st, static_name(name, &format!("={}", t.name())), &r);
             }
         })
         .response;
@@ -73,14 +75,14 @@ pub fn ramp_editor(ui: &mut Ui, st: &mut PanelState, ramp: &ColorRamp) -> Option
         for k in 0..n {
             let lo = if k == 0 { 0.0 } else { stops[k - 1].0 + 1e-3 };
             let hi = if k + 1 == n { 1.0 } else { stops[k + 1].0 - 1e-3 };
-            let name: &'static str = stop_name("ramp_stop_", k);
+            let name: &'static str = static_name("ramp_stop_", &k.to_string());
             if let Some(x) = number(ui, st, name, stops[k].0, |v| {
                 DragValue::new(v).range(lo..=hi.max(lo)).speed(0.002).fixed_decimals(3)
             }) {
                 stops[k].0 = x.clamp(lo, hi.max(lo));
                 changed = true;
             }
-            if let Some(c) = color(ui, st, stop_name("ramp_color_", k), stops[k].1) {
+            if let Some(c) = color(ui, st, static_name("ramp_color_", &k.to_string()), stops[k].1) {
                 stops[k].1 = c;
                 changed = true;
             }
@@ -128,16 +130,17 @@ pub fn ramp_editor(ui: &mut Ui, st: &mut PanelState, ramp: &ColorRamp) -> Option
     }
 }
 
-/// Widget names for the K-th stop, made once per K and kept (at most
-/// `STOPS.end()` per prefix), as the panel's other names are static.
-fn stop_name(prefix: &'static str, k: usize) -> &'static str {
+/// A widget name made of two parts, made once and kept: the panel's names
+/// are static, and these are few (a stop index up to `STOPS.end()`, or a
+/// setting's value).
+fn static_name(prefix: &'static str, suffix: &str) -> &'static str {
     use std::collections::HashMap;
     use std::sync::Mutex;
-    static NAMES: Mutex<Option<HashMap<(&'static str, usize), &'static str>>> = Mutex::new(None);
+    static NAMES: Mutex<Option<HashMap<(&'static str, String), &'static str>>> = Mutex::new(None);
     let mut g = NAMES.lock().unwrap_or_else(|e| e.into_inner());
     g.get_or_insert_with(HashMap::new)
-        .entry((prefix, k))
-        .or_insert_with(|| Box::leak(format!("{prefix}{k}").into_boxed_str()))
+        .entry((prefix, suffix.to_owned()))
+        .or_insert_with(|| Box::leak(format!("{prefix}{suffix}").into_boxed_str()))
 }
 
 /// A colour button with egui's picker; a change is committed when no

@@ -319,12 +319,6 @@ impl<'x> View<'x> {
         self.xdotool(&["click", "1"]);
     }
 
-    /// A named panel widget's rectangle: x, y, width, height.
-    pub fn widget_rect(&self, name: &str) -> [f64; 4] {
-        let r = self.widget_json(name);
-        [0, 1, 2, 3].map(|k| r[k].as_f64().unwrap())
-    }
-
     fn widget_json(&self, name: &str) -> Value {
         self.last()["widgets"]
             .as_array()

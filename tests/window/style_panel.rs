@@ -37,16 +37,23 @@ fn drag_field(v: &mut View<'_>, name: &str, dx: i32) {
     v.xdotool(&["mouseup", "1"]);
 }
 
-/// Picks item `k` of a combo box: its list opens below it, one row per
-/// item, each as tall as the box.
-fn pick(v: &mut View<'_>, name: &str, k: u32) {
-    let [x, y] = v.reveal(name);
+/// Picks `value` in a combo box: it opens, then its item is clicked.
+fn pick(v: &mut View<'_>, name: &str, value: &str) {
+    v.click_widget(name);
+    v.settle(Duration::from_millis(300));
+    let item = format!("{name}={value}");
+    let [x, y] = v.widget(&item);
     v.move_to(x, y);
     v.xdotool(&["click", "1"]);
-    v.settle(Duration::from_millis(200));
-    let row = v.widget_rect(name)[3] as u32 + 3;
-    v.move_to(x, y + row * (k + 1));
+}
+
+/// Closes a popup with a click on the status line, where a click does
+/// nothing else.
+fn close_popup(v: &mut View<'_>) {
+    let [x, y] = v.widget("status");
+    v.move_to(x, y);
     v.xdotool(&["click", "1"]);
+    v.settle(Duration::from_millis(300));
 }
 
 fn shot(v: &mut View<'_>) -> image::RgbImage {
@@ -111,8 +118,8 @@ fn the_panel_edits_ramps_textures_bands_contours_and_contrast() {
         },
         undo_is(3),
     );
-    v.key("Escape");
-    v.act("srgb picked", |v| pick(v, "ramp_space", 1), undo_is(4));
+    close_popup(&mut v);
+    v.act("srgb picked", |v| pick(v, "ramp_space", "srgb"), undo_is(4));
     let ramped = shot(&mut v);
     let (on, off) = changes(&selected, &ramped, &ids, motor);
     assert!(on > 0.2, "the ramp edits changed only {:.1}% of the motor", on * 100.0);
@@ -189,7 +196,7 @@ fn the_panel_edits_ramps_textures_bands_contours_and_contrast() {
         undo_is(11),
     );
     // The contrast mode: paper levels for every object with initial ones.
-    v.act("contrast paper", |v| pick(v, "contrast", 1), undo_is(12));
+    v.act("contrast paper", |v| pick(v, "contrast", "paper"), undo_is(12));
     v.act(
         "nothing selected",
         |v| double_click(v, [2, 2]),
