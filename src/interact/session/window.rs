@@ -29,8 +29,9 @@ impl Session {
         Ok(())
     }
 
-    /// Back to the live frame. The caller makes sure no frame in flight
-    /// still reads the anti-aliased output.
+    /// Back to the live frame. A window's frames in flight may still read
+    /// the anti-aliased output: the device's deletion queue keeps it until
+    /// they are done (src/gpu/lifetime.rs).
     pub fn drop_still(&mut self) {
         self.still = None;
     }
