@@ -131,15 +131,16 @@ impl ApplicationHandler<i32> for App {
         let Some(live) = self.live.as_mut() else { return };
         // What an edit retired goes as soon as the frames in flight are
         // done, idle or not; the next frame shows the counts.
-        let before = live.device.retired_pending();
-        match live.presenter.collect() {
-            Ok(true) => {
-                let t = Instant::now() + Duration::from_millis(10);
-                live.wake_at = Some(live.wake_at.map_or(t, |w| w.min(t)));
+        // Fences are polled only while something waits.
+        if live.device.retired_pending() > 0 {
+            match live.presenter.collect() {
+                Ok(true) => {
+                    let t = Instant::now() + Duration::from_millis(10);
+                    live.wake_at = Some(live.wake_at.map_or(t, |w| w.min(t)));
+                }
+                Ok(false) => live.window.request_redraw(),
+                Err(e) => return self.fail(event_loop, e),
             }
-            Ok(false) if before > 0 => live.window.request_redraw(),
-            Ok(false) => {}
-            Err(e) => return self.fail(event_loop, e),
         }
         // Asleep until the next event, or until egui wants to repaint.
         match live.wake_at {
@@ -389,30 +390,6 @@ impl Live {
 
     fn unsaved(&self) -> bool {
         snapshot(&self.session) != self.saved
-    }
-
-    /// Quits: never blocks, and says so in one line when edits are unsaved.
-    fn close(self) {
-        if self.unsaved() {
-            let (objects, scene) = &self.saved;
-            let n = self
-                .session
-                .object_styles()
-                .iter()
-                .zip(objects)
-                .filter(|(a, b)| a != b)
-                .count();
-            let also = if self.session.scene_settings() != *scene {
-                " and to the enhancement settings"
-            } else {
-                ""
-            };
-            eprintln!(
-                "note: quit with unsaved edits to {n} object(s){also}; they were not written to {}",
-                self.panel.save_path
-            );
-        }
-        drop(self);
     }
 
     fn report(&mut self, e: anyhow::Error) {

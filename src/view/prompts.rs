@@ -127,27 +127,19 @@ mod tests {
         std::fs::write(&auto, "{}").unwrap();
         assert!(matches!(offer(&style), Some(Ok(_))), "no style yet: offered");
         std::fs::write(&style, "{}").unwrap();
+        let touch = |p: &Path, t: SystemTime| {
+            std::fs::File::options()
+                .write(true)
+                .open(p)
+                .unwrap()
+                .set_modified(t)
+                .unwrap()
+        };
         let later = SystemTime::now() + std::time::Duration::from_secs(5);
-        std::fs::File::options()
-            .write(true)
-            .open(&style)
-            .unwrap()
-            .set_modified(later)
-            .unwrap();
+        touch(&style, later);
         assert!(offer(&style).is_none(), "older than the style");
-        std::fs::File::options()
-            .write(true)
-            .open(&auto)
-            .unwrap()
-            .set_modified(later + std::time::Duration::from_secs(5))
-            .unwrap();
         std::fs::write(&auto, "{ broken").unwrap();
-        std::fs::File::options()
-            .write(true)
-            .open(&auto)
-            .unwrap()
-            .set_modified(later + std::time::Duration::from_secs(5))
-            .unwrap();
+        touch(&auto, later + std::time::Duration::from_secs(5));
         let e = offer(&style).unwrap().unwrap_err();
         assert!(e.contains("s.autosave.json"), "{e}");
         std::fs::remove_dir_all(&d).ok();

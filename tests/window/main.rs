@@ -97,6 +97,18 @@ fn changes(before: &image::RgbImage, after: &image::RgbImage, ids: &[u32], id: u
     (on as f64 / on_n.max(1) as f64, off as f64 / off_n.max(1) as f64)
 }
 
+/// Double-clicks the motor and waits until the panel shows its section
+/// (egui lays a new section out in one frame and shows it in the next).
+fn select_motor(v: &mut View<'_>) {
+    let (motor, at, _) = known_part(image_size(&v.last()), "motor_body");
+    v.act(
+        "the motor selected",
+        |v| double_click(v, at),
+        |t| t["selection"] == json!([motor]),
+    );
+    v.settle(Duration::from_millis(300));
+}
+
 fn double_click(v: &View<'_>, at: [u32; 2]) {
     v.move_to(at[0], at[1]);
     v.xdotool(&["click", "--repeat", "2", "--delay", "60", "1"]);

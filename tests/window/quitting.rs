@@ -27,15 +27,7 @@ fn start<'x>(x: &'x Xvfb, d: &std::path::Path, style: &std::path::Path) -> View<
 
 /// `f` typed for the motor (a value it does not have): one unsaved edit.
 fn edit(v: &mut View<'_>, f_value: &str) {
-    let size = image_size(&v.last());
-    let (motor, at, _) = known_part(size, "motor_body");
-    v.act(
-        "the motor selected",
-        |v| double_click(v, at),
-        |t| t["selection"] == json!([motor]),
-    );
-    // egui lays out the new section in one frame and shows it in the next.
-    v.settle(Duration::from_millis(300));
+    select_motor(v);
     let f = widget_at(v, "f");
     v.act("f typed", |v| type_into(v, f, f_value), |t| t["undo"] == 1);
 }

@@ -29,13 +29,7 @@ fn a_long_drag_a_resize_and_edits_leave_every_resource_count_as_it_was() {
     // Repeated edits: f typed for the motor ten times, each one edit; the
     // first may fill what later ones reuse.
     v.settle(Duration::from_millis(300));
-    let (motor, at, _) = known_part(image_size(&v.last()), "motor_body");
-    v.act(
-        "the motor selected",
-        |v| double_click(v, at),
-        |t| t["selection"] == json!([motor]),
-    );
-    v.settle(Duration::from_millis(300));
+    select_motor(&mut v);
     let f = widget_at(&v, "f");
     v.act("f typed", |v| type_into(v, f, "1"), |t| t["undo"] == 1);
     let first = resources(&settled(&mut v));

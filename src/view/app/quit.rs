@@ -9,6 +9,30 @@ use super::{snapshot, Live};
 use crate::view::prompts::{autosave_path, signal_name, QuitChoice};
 
 impl Live {
+    /// Quits: never blocks, and says so in one line when edits are unsaved.
+    pub(super) fn close(self) {
+        if self.unsaved() {
+            let (objects, scene) = &self.saved;
+            let n = self
+                .session
+                .object_styles()
+                .iter()
+                .zip(objects)
+                .filter(|(a, b)| a != b)
+                .count();
+            let also = if self.session.scene_settings() != *scene {
+                " and to the enhancement settings"
+            } else {
+                ""
+            };
+            eprintln!(
+                "note: quit with unsaved edits to {n} object(s){also}; they were not written to {}",
+                self.panel.save_path
+            );
+        }
+        drop(self);
+    }
+
     /// Ctrl+Q or the window's close button: at once without unsaved
     /// edits, else after the prompt's answer.
     pub(super) fn request_quit(&mut self, event_loop: &ActiveEventLoop) {
