@@ -1,108 +1,159 @@
 //! Compiles every GLSL shader in `shaders/` to SPIR-V 1.5 with naga, once
-//! per variant (variants are sets of defines), and writes `shaders.rs` into
-//! OUT_DIR with a table of every variant.
+//! per variant, and writes `shaders.rs` into OUT_DIR with a table of every
+//! variant. Variants are sets of defines, kept for what changes a shader's
+//! interface (targets and their formats, bindings, vertex inputs) or a
+//! bound that must be constant (workgroup size, register windows); what
+//! varies per scene or pipeline is a bit of the specialization word
+//! instead (src/render/interface.rs), which the driver folds.
 //!
-//! `#include` handling and error locations live in build/shader_compiler.rs.
-//! When `spirv-val` is on PATH every module must pass it: naga's own
-//! validator lets some invalid SPIR-V through.
+//! The GLSL headers of src/render/interface.rs are written to OUT_DIR first
+//! and found by `#include` after `shaders/`. `#include` handling and error
+//! locations live in build/shader_compiler.rs. spirv-val runs over every
+//! module in a test (tests/frame/shader_modules.rs), not here.
 
+#[allow(dead_code)] // compile() is for the tests that include this file
 #[path = "build/shader_compiler.rs"]
 mod shader_compiler;
 
 #[path = "build/draco.rs"]
 mod draco;
 
+#[allow(dead_code)]
+#[path = "src/render/interface.rs"]
+mod interface;
+
 use std::collections::BTreeSet;
 use std::fmt::Write as _;
-use std::path::PathBuf;
-use std::process::Command;
+use std::path::{Path, PathBuf};
 
-/// (source file, program name, optional features). Every combination of a
-/// program's features is compiled as one variant, so a feature that a scene
-/// does not use is compiled out by `#ifdef`; the renderer asks for exactly
-/// the features its settings need. `"A|B|C"` is a group of mutually
-/// exclusive features: none or one of them.
-const PROGRAMS: &[(&str, &str, &[&str])] = &[
-    ("gbuffer.vert", "gbuffer_vert", &["VERTEX_NORMALS", "INDIRECT"]),
-    (
-        "gbuffer.frag",
-        "gbuffer_frag",
-        &[
-            "TRANSFER",
-            "NORMALS|PACKED_NORMALS|PACKED_INTENSITY",
-            "PAPER_LISTING",
-            "ANALYTIC_CURVE",
-            "PHONG|CEL|GOOCH",
-            "COLOR",
-            "INDIRECT",
-            "TEXTURE",
-            "CONTOURS",
+const _: () = assert!(interface::SPEC_SENTINEL == shader_compiler::SPEC_SENTINEL);
+
+/// One shader program and its variants.
+struct Program {
+    file: &'static str,
+    name: &'static str,
+    /// Every combination of these is a variant; `"A|B|C"` is a group of
+    /// mutually exclusive defines: none or one of them.
+    features: &'static [&'static str],
+    /// (a, b): a variant with `a` must have `b` (a combination the
+    /// renderer never asks for is not compiled).
+    requires: &'static [(&'static str, &'static str)],
+    /// (a, b): no variant has both.
+    excludes: &'static [(&'static str, &'static str)],
+}
+
+const RADII: &str = "RADIUS_3|RADIUS_6|RADIUS_9|RADIUS_12";
+
+const PROGRAMS: &[Program] = &[
+    Program {
+        file: "gbuffer.vert",
+        name: "gbuffer_vert",
+        features: &["VERTEX_NORMALS", "INDIRECT"],
+        requires: &[],
+        excludes: &[],
+    },
+    Program {
+        file: "gbuffer.frag",
+        name: "gbuffer_frag",
+        features: &["NORMALS|PACKED_NORMALS|PACKED_INTENSITY", "COLOR", "INDIRECT"],
+        requires: &[],
+        // The packed intensity is one half: never a colour.
+        excludes: &[("PACKED_INTENSITY", "COLOR")],
+    },
+    Program {
+        file: "enhance_blur.comp",
+        name: "blur",
+        features: &["FROM_DEPTH", "MSAA"],
+        requires: &[("MSAA", "FROM_DEPTH")],
+        excludes: &[],
+    },
+    Program {
+        file: "enhance.comp",
+        name: "enhance",
+        features: &["EDGES", "UNSHARP", "MSAA"],
+        requires: &[],
+        excludes: &[],
+    },
+    Program {
+        file: "display.comp",
+        name: "display",
+        features: &["ENHANCE", "MSAA"],
+        requires: &[],
+        excludes: &[],
+    },
+    Program {
+        file: "enhance_fused.comp",
+        name: "enhance_fused",
+        features: &["EDGES", "UNSHARP", "FACTOR", "TILE_32X8|TILE_8X8|TILE_64X4"],
+        requires: &[],
+        excludes: &[],
+    },
+    Program {
+        file: "enhance_rows.comp",
+        name: "blur_rows",
+        features: &[RADII],
+        requires: &[],
+        excludes: &[],
+    },
+    Program {
+        file: "enhance_columns.comp",
+        name: "enhance_columns",
+        features: &["EDGES", "UNSHARP", "FACTOR", "PACKED_INTENSITY", RADII],
+        // The packed target holds the intensity only with edges; the
+        // window's radius matters only to the blur.
+        requires: &[
+            ("PACKED_INTENSITY", "EDGES"),
+            ("RADIUS_3", "UNSHARP"),
+            ("RADIUS_6", "UNSHARP"),
+            ("RADIUS_9", "UNSHARP"),
+            ("RADIUS_12", "UNSHARP"),
         ],
-    ),
-    ("enhance_blur.comp", "blur", &["FROM_DEPTH", "MSAA"]),
-    ("enhance.comp", "enhance", &["EDGES", "UNSHARP", "MSAA"]),
-    ("display.comp", "display", &["ENHANCE", "HIGHLIGHT", "MSAA", "COLOR"]),
-    (
-        "enhance_fused.comp",
-        "enhance_fused",
-        &[
-            "EDGES",
-            "UNSHARP",
-            "HIGHLIGHT",
-            "COLOR",
-            "FACTOR",
-            "TILE_32X8|TILE_8X8|TILE_64X4",
-        ],
-    ),
-    (
-        "enhance_rows.comp",
-        "blur_rows",
-        &["RADIUS_3|RADIUS_6|RADIUS_9|RADIUS_12"],
-    ),
-    (
-        "enhance_columns.comp",
-        "enhance_columns",
-        &[
-            "EDGES",
-            "UNSHARP",
-            "HIGHLIGHT",
-            "COLOR",
-            "FACTOR",
-            "PACKED_INTENSITY",
-            "RADIUS_3|RADIUS_6|RADIUS_9|RADIUS_12",
-        ],
-    ),
-    ("omega_eval.comp", "omega_eval", &["PAPER_LISTING"]),
-    ("overhead.vert", "overhead_vert", &["UBO", "SSBO"]),
-    ("overhead.frag", "overhead_frag", &["UBO", "SSBO"]),
-    ("overhead_floor.vert", "overhead_floor_vert", &[]),
-    ("overhead_floor.frag", "overhead_floor_frag", &[]),
+        excludes: &[],
+    },
+    Program {
+        file: "omega_eval.comp",
+        name: "omega_eval",
+        features: &[],
+        requires: &[],
+        excludes: &[],
+    },
+    Program {
+        file: "overhead.vert",
+        name: "overhead_vert",
+        features: &["UBO|SSBO"],
+        requires: &[],
+        excludes: &[],
+    },
+    Program {
+        file: "overhead.frag",
+        name: "overhead_frag",
+        features: &["UBO|SSBO"],
+        requires: &[],
+        excludes: &[],
+    },
+    Program {
+        file: "overhead_floor.vert",
+        name: "overhead_floor_vert",
+        features: &[],
+        requires: &[],
+        excludes: &[],
+    },
+    Program {
+        file: "overhead_floor.frag",
+        name: "overhead_floor_frag",
+        features: &[],
+        requires: &[],
+        excludes: &[],
+    },
 ];
 
-fn main() {
-    draco::build();
-    let dir = PathBuf::from("shaders");
-    let out = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
-    println!("cargo:rerun-if-changed=shaders");
-    println!("cargo:rerun-if-env-changed=PATH");
-    let mut sources = BTreeSet::new();
-    for entry in std::fs::read_dir(&dir).expect("shaders/ exists") {
-        let p = entry.expect("readable shaders/").path();
-        println!("cargo:rerun-if-changed={}", p.display());
-        sources.insert(p);
-    }
-    let spirv_val = which("spirv-val");
-    let mut table = String::new();
-    let mut failures = Vec::new();
-    for &(file, program, features) in PROGRAMS {
-        assert!(
-            sources.contains(&dir.join(file)),
-            "build.rs lists {file}, which is not in shaders/"
-        );
-        let mut blobs = Vec::new();
-        let groups: Vec<Vec<&str>> = features.iter().map(|g| g.split('|').collect()).collect();
-        let variants: usize = groups.iter().map(|g| g.len() + 1).product();
-        for mask in 0..variants {
+impl Program {
+    /// Every allowed define set, in a fixed order.
+    fn variants(&self) -> Vec<Vec<&'static str>> {
+        let groups: Vec<Vec<&str>> = self.features.iter().map(|g| g.split('|').collect()).collect();
+        let count: usize = groups.iter().map(|g| g.len() + 1).product();
+        let mut out = Vec::new();
+        for mask in 0..count {
             // Mixed radix: digit 0 of a group is "none", digit k its k-th option.
             let mut rest = mask;
             let mut defines = Vec::new();
@@ -113,33 +164,69 @@ fn main() {
                     defines.push(g[digit - 1]);
                 }
             }
-            let spv = out.join(format!("{program}_{mask}.spv"));
-            match shader_compiler::compile(&dir, file, &defines) {
+            let has = |d: &str| defines.contains(&d);
+            let allowed = self.requires.iter().all(|(a, b)| !has(a) || has(b))
+                && self.excludes.iter().all(|(a, b)| !(has(a) && has(b)));
+            if allowed {
+                out.push(defines);
+            }
+        }
+        out
+    }
+}
+
+fn main() {
+    draco::build();
+    let dir = PathBuf::from("shaders");
+    let out = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
+    println!("cargo:rerun-if-changed=shaders");
+    println!("cargo:rerun-if-changed=src/render/interface.rs");
+    let generated = out.join("glsl");
+    std::fs::create_dir_all(&generated).expect("OUT_DIR is writable");
+    for i in interface::ALL {
+        write_if_changed(
+            &generated.join(format!("{}_interface.glsl", i.name)),
+            &interface::glsl_header(i),
+        );
+    }
+    let mut sources = BTreeSet::new();
+    for entry in std::fs::read_dir(&dir).expect("shaders/ exists") {
+        let p = entry.expect("readable shaders/").path();
+        println!("cargo:rerun-if-changed={}", p.display());
+        sources.insert(p);
+    }
+    let include_dirs = [dir.as_path(), generated.as_path()];
+    let mut table = String::new();
+    let mut failures = Vec::new();
+    for program in PROGRAMS {
+        let (file, name) = (program.file, program.name);
+        assert!(
+            sources.contains(&dir.join(file)),
+            "build.rs lists {file}, which is not in shaders/"
+        );
+        let mut entries = Vec::new();
+        for (k, defines) in program.variants().iter().enumerate() {
+            let spv = out.join(format!("{name}_{k}.spv"));
+            match shader_compiler::compile_from(&include_dirs, file, defines)
+                .and_then(|mut words| shader_compiler::promote_spec_constant(&mut words).map(|_| words))
+            {
                 Ok(words) => {
                     let bytes: Vec<u8> = words.iter().flat_map(|w| w.to_le_bytes()).collect();
                     std::fs::write(&spv, &bytes).expect("OUT_DIR is writable");
-                    if let Some(val) = &spirv_val {
-                        let o = Command::new(val)
-                            .args(["--target-env", "vulkan1.2"])
-                            .arg(&spv)
-                            .output()
-                            .expect("spirv-val runs");
-                        if !o.status.success() {
-                            failures.push(format!(
-                                "{file} (defines {defines:?}): spirv-val rejects the module:\n{}{}",
-                                String::from_utf8_lossy(&o.stdout),
-                                String::from_utf8_lossy(&o.stderr)
-                            ));
-                        }
-                    }
                 }
-                Err(e) => failures.push(e),
+                Err(e) => failures.push(format!("{file} (defines {defines:?}): {e}")),
             }
-            blobs.push(format!(
-                "include_bytes!(concat!(env!(\"OUT_DIR\"), \"/{program}_{mask}.spv\"))"
+            entries.push(format!(
+                "(&{defines:?}, include_bytes!(concat!(env!(\"OUT_DIR\"), \"/{name}_{k}.spv\")))"
             ));
         }
-        writeln!(table, "    (\"{program}\", &{features:?}, &[{}]),", blobs.join(", ")).unwrap();
+        writeln!(
+            table,
+            "    Program {{ name: \"{name}\", features: &{:?}, variants: &[{}] }},",
+            program.features,
+            entries.join(", ")
+        )
+        .unwrap();
     }
     if !failures.is_empty() {
         for f in &failures {
@@ -151,18 +238,16 @@ fn main() {
         );
     }
     let rust = format!(
-        "// Generated by build.rs from shaders/: SPIR-V 1.5, one module per program and feature set.\n\
-         /// (program, feature groups, modules indexed by the mixed-radix number of enabled features).\n\
-         pub type Program = (&'static str, &'static [&'static str], &'static [&'static [u8]]);\n\
+        "// Generated by build.rs from shaders/: SPIR-V 1.5, one module per program and define set.\n\
          pub static PROGRAMS: &[Program] = &[\n{table}];\n"
     );
-    std::fs::write(out.join("shaders.rs"), rust).expect("OUT_DIR is writable");
+    write_if_changed(&out.join("shaders.rs"), &rust);
 }
 
-fn which(tool: &str) -> Option<PathBuf> {
-    std::env::var_os("PATH").and_then(|paths| {
-        std::env::split_paths(&paths)
-            .map(|p| p.join(tool))
-            .find(|p| p.is_file())
-    })
+/// Leaves an unchanged file alone, so that its timestamp does not trigger
+/// rebuilds.
+fn write_if_changed(path: &Path, text: &str) {
+    if std::fs::read_to_string(path).ok().as_deref() != Some(text) {
+        std::fs::write(path, text).expect("OUT_DIR is writable");
+    }
 }

@@ -7,7 +7,7 @@ use std::path::Path;
 
 /// Expanded source plus, for each expanded line, its origin (file, line).
 pub fn expand(
-    dir: &Path,
+    dirs: &[&Path],
     file: &str,
     depth: usize,
     out: &mut String,
@@ -16,14 +16,22 @@ pub fn expand(
     if depth > 8 {
         return Err(format!("{file}: #include nested too deeply (a cycle?)"));
     }
-    let text = std::fs::read_to_string(dir.join(file)).map_err(|e| format!("{file}: cannot read: {e}"))?;
+    // The first directory that has the file: shaders/, then generated headers.
+    let path = dirs
+        .iter()
+        .map(|d| d.join(file))
+        .find(|p| p.is_file())
+        .unwrap_or_else(|| dirs[0].join(file));
+    let text = std::fs::read_to_string(&path).map_err(|e| format!("{file}: cannot read: {e}"))?;
     for (k, line) in text.lines().enumerate() {
         if let Some(rest) = line.trim_start().strip_prefix("#include") {
             let name = rest.trim().trim_matches('"');
             if std::env::var_os("CARGO_MANIFEST_DIR").is_some() && std::env::var_os("OUT_DIR").is_some() {
-                println!("cargo:rerun-if-changed={}", dir.join(name).display());
+                if let Some(p) = dirs.iter().map(|d| d.join(name)).find(|p| p.is_file()) {
+                    println!("cargo:rerun-if-changed={}", p.display());
+                }
             }
-            expand(dir, name, depth + 1, out, map).map_err(|e| format!("{e}\n  included from {file}:{}", k + 1))?;
+            expand(dirs, name, depth + 1, out, map).map_err(|e| format!("{e}\n  included from {file}:{}", k + 1))?;
         } else {
             out.push_str(line);
             out.push('\n');
@@ -34,6 +42,12 @@ pub fn expand(
 }
 
 pub fn compile(dir: &Path, file: &str, defines: &[&str]) -> Result<Vec<u32>, String> {
+    compile_from(&[dir], file, defines)
+}
+
+/// `file` from the first of `dirs`; includes are looked up in each in turn.
+pub fn compile_from(dirs: &[&Path], file: &str, defines: &[&str]) -> Result<Vec<u32>, String> {
+    let dir = dirs[0];
     let stage = match Path::new(file).extension().and_then(|e| e.to_str()) {
         Some("vert") => naga::ShaderStage::Vertex,
         Some("frag") => naga::ShaderStage::Fragment,
@@ -42,7 +56,7 @@ pub fn compile(dir: &Path, file: &str, defines: &[&str]) -> Result<Vec<u32>, Str
     };
     let mut src = String::new();
     let mut map = Vec::new();
-    expand(dir, file, 0, &mut src, &mut map)?;
+    expand(dirs, file, 0, &mut src, &mut map)?;
     let locate = |offset: usize| -> String {
         let line = src[..offset.min(src.len())].matches('\n').count();
         match map.get(line) {
@@ -109,4 +123,52 @@ pub fn compile(dir: &Path, file: &str, defines: &[&str]) -> Result<Vec<u32>, Str
     };
     naga::back::spv::write_vec(&module, &info, &spv_options, Some(&pipeline))
         .map_err(|e| format!("{}: SPIR-V output failed: {e}", dir.join(file).display()))
+}
+
+/// The initial value of the one global that shaders read their
+/// specialization word from (`uint spec_features`, declared by the
+/// headers of src/render/interface.rs). naga 30 cannot write spec constants, and
+/// any `const` it folds away; a private global's initializer it keeps as
+/// one OpConstant of this value, which `promote_spec_constant` turns into
+/// `OpSpecConstant 0` with SpecId 0. The driver then folds the word and
+/// drops every branch it switches off, as for a `#define`.
+pub const SPEC_SENTINEL: u32 = 0x5EC0_F00D;
+
+const OP_CONSTANT: u32 = 43;
+const OP_SPEC_CONSTANT: u32 = 50;
+const OP_DECORATE: u32 = 71;
+const DECORATION_SPEC_ID: u32 = 1;
+
+/// Returns whether the module had the sentinel (a shader that never reads
+/// the word has none). Two constants of the sentinel's value would be
+/// ambiguous, so that is an error.
+pub fn promote_spec_constant(words: &mut Vec<u32>) -> Result<bool, String> {
+    let mut at = 5;
+    let mut found = Vec::new();
+    let mut first_type = None;
+    while at < words.len() {
+        let (count, op) = ((words[at] >> 16) as usize, words[at] & 0xffff);
+        if count == 0 || at + count > words.len() {
+            return Err("malformed SPIR-V from naga".into());
+        }
+        if (19..=39).contains(&op) && first_type.is_none() {
+            first_type = Some(at);
+        }
+        if op == OP_CONSTANT && count == 4 && words[at + 3] == SPEC_SENTINEL {
+            found.push(at);
+        }
+        at += count;
+    }
+    match found.as_slice() {
+        [] => Ok(false),
+        &[c] => {
+            let id = words[c + 2];
+            words[c] = (4 << 16) | OP_SPEC_CONSTANT;
+            words[c + 3] = 0;
+            let before = first_type.ok_or("SPIR-V without types")?;
+            words.splice(before..before, [(4 << 16) | OP_DECORATE, id, DECORATION_SPEC_ID, 0]);
+            Ok(true)
+        }
+        _ => Err(format!("{} constants equal the specialization sentinel", found.len())),
+    }
 }

@@ -2,24 +2,21 @@
 // and the fused enhancement: background where no object was drawn, and the
 // selection tint, and the coverage that a transparent background turns into
 // alpha. The includer's push block `pc` has background, highlight,
-// reference and selection_words.
-#ifdef HIGHLIGHT
-// One bit per object id: bit (id & 31) of word (id >> 5).
-layout(set = 0, binding = 4, std430) readonly buffer Selection {
+// reference and selection_words; it includes display_interface.glsl.
+// One bit per object id: bit (id & 31) of word (id >> 5). Without a
+// selection (no SPEC_HIGHLIGHT) a placeholder is bound.
+layout(set = 0, binding = BINDING_SELECTION, std430) readonly buffer Selection {
     uint bits[];
 } selection;
-#endif
 
 vec3 shade(uint id, vec3 intensity) {
     vec3 color = (id == 0u) ? pc.background.rgb : intensity;
-#ifdef HIGHLIGHT
     uint word = id >> 5u;
-    if (id != 0u && word < pc.selection_words && (selection.bits[word] & (1u << (id & 31u))) != 0u) {
+    if (spec(SPEC_HIGHLIGHT) && id != 0u && word < pc.selection_words && (selection.bits[word] & (1u << (id & 31u))) != 0u) {
         // The reference object gets a lighter tint than the rest.
         float amount = (id == pc.reference) ? pc.highlight.w * 0.5 : pc.highlight.w;
         color = mix(color, pc.highlight.rgb, amount);
     }
-#endif
     return color;
 }
 

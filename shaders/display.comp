@@ -5,19 +5,20 @@
 // samples of a pixel are composited one by one and averaged: the resolve,
 // whose alpha is the pixel's coverage on a transparent background.
 layout(local_size_x = 16, local_size_y = 16, local_size_z = 1) in;
+#include "display_interface.glsl"
 
 #ifdef MSAA
-layout(set = 0, binding = 0) uniform texture2DMS intensity_texture;
-layout(set = 0, binding = 1) uniform utexture2DMS id_texture;
+layout(set = 0, binding = BINDING_INTENSITY) uniform texture2DMS intensity_texture;
+layout(set = 0, binding = BINDING_ID) uniform utexture2DMS id_texture;
 const int SAMPLES = 4;
 #else
-layout(set = 0, binding = 0) uniform texture2D intensity_texture;
-layout(set = 0, binding = 1) uniform utexture2D id_texture;
+layout(set = 0, binding = BINDING_INTENSITY) uniform texture2D intensity_texture;
+layout(set = 0, binding = BINDING_ID) uniform utexture2D id_texture;
 const int SAMPLES = 1;
 #endif
-layout(set = 0, binding = 2, rgba8) uniform image2D output_image;
+layout(set = 0, binding = BINDING_OUTPUT, rgba8) uniform image2D output_image;
 #ifdef ENHANCE
-layout(set = 0, binding = 3, r32f) uniform image2D factor_image;
+layout(set = 0, binding = BINDING_FACTOR, r32f) uniform image2D factor_image;
 #endif
 layout(std430, push_constant) uniform DisplayPush {
     vec4 background;
@@ -51,11 +52,8 @@ void main() {
             // The third argument is the sample index for a multisampled
             // texture and the mip level otherwise.
             for (int s = 0; s < SAMPLES; s++) {
-#ifdef COLOR
-                vec3 intensity = texelFetch(intensity_texture, t, s).rgb;
-#else
-                vec3 intensity = vec3(texelFetch(intensity_texture, t, s).r);
-#endif
+                vec4 texel = texelFetch(intensity_texture, t, s);
+                vec3 intensity = spec(SPEC_COLOR) ? texel.rgb : vec3(texel.r);
                 sum += premultiplied(texelFetch(id_texture, t, s).r, intensity, factor);
             }
         }

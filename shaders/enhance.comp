@@ -7,19 +7,20 @@
 // the middle texel of each pixel's block, which sits at the pixel's centre.
 layout(local_size_x = 16, local_size_y = 16, local_size_z = 1) in;
 #include "depth.glsl"
+#include "enhance_interface.glsl"
 
 #ifdef MSAA
-layout(set = 0, binding = 0) uniform utexture2DMS id_texture;
-layout(set = 0, binding = 1) uniform texture2DMS normal_texture;
-layout(set = 0, binding = 2) uniform texture2DMS depth_texture;
+layout(set = 0, binding = BINDING_ID) uniform utexture2DMS id_texture;
+layout(set = 0, binding = BINDING_NORMAL) uniform texture2DMS normal_texture;
+layout(set = 0, binding = BINDING_DEPTH) uniform texture2DMS depth_texture;
 #else
-layout(set = 0, binding = 0) uniform utexture2D id_texture;
-layout(set = 0, binding = 1) uniform texture2D normal_texture;
-layout(set = 0, binding = 2) uniform texture2D depth_texture;
+layout(set = 0, binding = BINDING_ID) uniform utexture2D id_texture;
+layout(set = 0, binding = BINDING_NORMAL) uniform texture2D normal_texture;
+layout(set = 0, binding = BINDING_DEPTH) uniform texture2D depth_texture;
 #endif
-layout(set = 0, binding = 3, r32f) uniform image2D factor_image;
+layout(set = 0, binding = BINDING_FACTOR, r32f) uniform image2D factor_image;
 #ifdef UNSHARP
-layout(set = 0, binding = 4, r32f) uniform image2D blurred_depth;
+layout(set = 0, binding = BINDING_BLURRED, r32f) uniform image2D blurred_depth;
 #endif
 
 layout(std430, push_constant) uniform EnhancePush {

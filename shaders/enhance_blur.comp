@@ -4,17 +4,18 @@
 // linear depth in units of the scene radius; the second blurs that.
 layout(local_size_x = 16, local_size_y = 16, local_size_z = 1) in;
 #include "depth.glsl"
+#include "blur_interface.glsl"
 
 #ifdef FROM_DEPTH
 #ifdef MSAA
-layout(set = 0, binding = 0) uniform texture2DMS src_depth;
+layout(set = 0, binding = BINDING_SRC_DEPTH) uniform texture2DMS src_depth;
 #else
-layout(set = 0, binding = 0) uniform texture2D src_depth;
+layout(set = 0, binding = BINDING_SRC_DEPTH) uniform texture2D src_depth;
 #endif
 #else
-layout(set = 0, binding = 0, r32f) uniform image2D src;
+layout(set = 0, binding = BINDING_SRC, r32f) uniform image2D src;
 #endif
-layout(set = 0, binding = 1, r32f) uniform image2D dst;
+layout(set = 0, binding = BINDING_DST, r32f) uniform image2D dst;
 
 layout(std430, push_constant) uniform BlurPush {
     ivec2 size;

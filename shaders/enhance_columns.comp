@@ -15,27 +15,28 @@
 #endif
 layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
 #include "depth.glsl"
+#include "display_interface.glsl"
 
 // The intensity and id targets exist only where the packed target does not
 // hold them (src/render/targets.rs).
 #ifndef INTENSITY_PACKED
-layout(set = 0, binding = 0) uniform texture2D intensity_texture;
+layout(set = 0, binding = BINDING_INTENSITY) uniform texture2D intensity_texture;
 #endif
 #ifndef EDGES
-layout(set = 0, binding = 1) uniform utexture2D id_texture;
+layout(set = 0, binding = BINDING_ID) uniform utexture2D id_texture;
 #endif
-layout(set = 0, binding = 2, rgba8) uniform image2D output_image;
+layout(set = 0, binding = BINDING_OUTPUT, rgba8) uniform image2D output_image;
 #ifdef FACTOR
-layout(set = 0, binding = 3, r32f) uniform image2D factor_image;
+layout(set = 0, binding = BINDING_FACTOR, r32f) uniform image2D factor_image;
 #endif
 #ifdef EDGES
 // The packed target: id, normal and intensity as halves, depth bits.
-layout(set = 0, binding = 5) uniform utexture2D packed_texture;
+layout(set = 0, binding = BINDING_NORMAL) uniform utexture2D packed_texture;
 #endif
-layout(set = 0, binding = 6) uniform texture2D depth_texture;
+layout(set = 0, binding = BINDING_DEPTH) uniform texture2D depth_texture;
 #ifdef UNSHARP
 // The horizontal blur, row-major (enhance_rows.comp).
-layout(set = 0, binding = 7, std430) readonly buffer Rows {
+layout(set = 0, binding = BINDING_ROWS, std430) readonly buffer Rows {
     float rows[];
 };
 #endif
@@ -131,10 +132,9 @@ void composite(ivec2 at, Centre c, float factor) {
 #endif
 #if defined(INTENSITY_PACKED)
     vec3 intensity = vec3(c.intensity);
-#elif defined(COLOR)
-    vec3 intensity = texelFetch(intensity_texture, at, 0).rgb;
 #else
-    vec3 intensity = vec3(texelFetch(intensity_texture, at, 0).r);
+    vec4 texel = texelFetch(intensity_texture, at, 0);
+    vec3 intensity = spec(SPEC_COLOR) ? texel.rgb : vec3(texel.r);
 #endif
     imageStore(output_image, at, straight(premultiplied(c.id, intensity, factor)));
 }

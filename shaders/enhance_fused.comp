@@ -21,16 +21,17 @@
 #endif
 layout(local_size_x = TX, local_size_y = TY, local_size_z = 1) in;
 #include "depth.glsl"
+#include "display_interface.glsl"
 
-layout(set = 0, binding = 0) uniform texture2D intensity_texture;
-layout(set = 0, binding = 1) uniform utexture2D id_texture;
-layout(set = 0, binding = 2, rgba8) uniform image2D output_image;
+layout(set = 0, binding = BINDING_INTENSITY) uniform texture2D intensity_texture;
+layout(set = 0, binding = BINDING_ID) uniform utexture2D id_texture;
+layout(set = 0, binding = BINDING_OUTPUT, rgba8) uniform image2D output_image;
 #ifdef EDGES
-layout(set = 0, binding = 5) uniform texture2D normal_texture;
+layout(set = 0, binding = BINDING_NORMAL) uniform texture2D normal_texture;
 #endif
-layout(set = 0, binding = 6) uniform texture2D depth_texture;
+layout(set = 0, binding = BINDING_DEPTH) uniform texture2D depth_texture;
 #ifdef FACTOR
-layout(set = 0, binding = 3, r32f) uniform image2D factor_image;
+layout(set = 0, binding = BINDING_FACTOR, r32f) uniform image2D factor_image;
 #endif
 
 layout(std430, push_constant) uniform FusedPush {
@@ -173,10 +174,7 @@ void main() {
 #ifdef FACTOR
     imageStore(factor_image, at, vec4(factor, 0.0, 0.0, 0.0));
 #endif
-#ifdef COLOR
-    vec3 intensity = texelFetch(intensity_texture, at, 0).rgb;
-#else
-    vec3 intensity = vec3(texelFetch(intensity_texture, at, 0).r);
-#endif
+    vec4 texel = texelFetch(intensity_texture, at, 0);
+    vec3 intensity = spec(SPEC_COLOR) ? texel.rgb : vec3(texel.r);
     imageStore(output_image, at, straight(premultiplied(id, intensity, factor)));
 }

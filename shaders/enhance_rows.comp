@@ -5,11 +5,12 @@
 #define RUN 64
 layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
 #include "depth.glsl"
+#include "blur_rows_interface.glsl"
 
-layout(set = 0, binding = 0) uniform texture2D depth_texture;
+layout(set = 0, binding = BINDING_DEPTH) uniform texture2D depth_texture;
 // Row-major, one float per pixel: a storage buffer, whose loads and stores
 // cost lavapipe less than an image's.
-layout(set = 0, binding = 1, std430) buffer Rows {
+layout(set = 0, binding = BINDING_ROWS, std430) buffer Rows {
     float rows[];
 };
 

@@ -4,7 +4,8 @@
 // with INDIRECT, from a storage buffer indexed by the instance index
 // (firstInstance = object), which the vertex shader reads and hands on to
 // the fragment shader as flat varyings.
-layout(set = 0, binding = 0, std140) uniform Camera {
+#include "gbuffer_interface.glsl"
+layout(set = 0, binding = BINDING_CAMERA, std140) uniform Camera {
     mat4 view_proj;
     vec4 eye;      // w 1: xyz the eye relative to the scene centre; w 0: xyz the
                    // direction towards the viewer (orthographic)

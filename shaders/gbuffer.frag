@@ -26,9 +26,11 @@ struct ObjectScalars {
 };
 #endif
 
-#if defined(PHONG) || defined(CEL) || defined(GOOCH)
-#define LIGHTING
-#endif
+// The pipeline's shading model and the resources some object of the scene
+// uses are bits of the specialization word (src/render/interface.rs): the
+// driver folds the branches on them, so code a scene does not use costs
+// nothing (lavapipe runs both arms of an `if` on a value it cannot fold).
+// Resources it does not use are bound to placeholders.
 
 // The normal target exists only when normal edges are on; the intensity
 // target holds a colour only when some object is Gooch-shaded. Packed
@@ -56,17 +58,14 @@ layout(location = 1) out uvec4 out_normal;
 layout(location = 1) out uint out_id;
 #endif
 
-#ifdef TRANSFER
-layout(set = 0, binding = 1) uniform texture2DArray transfer_texture;
-layout(set = 0, binding = 2) uniform sampler transfer_sampler;
-#endif
+layout(set = 0, binding = BINDING_TRANSFER_ARRAY) uniform texture2DArray transfer_texture;
+layout(set = 0, binding = BINDING_TRANSFER_SAMPLER) uniform sampler transfer_sampler;
 
-#ifdef TEXTURE
 // Projected 2D textures (src/render/image_array.rs): one layer per distinct
 // image, and per object id its record; id 0 and objects without a texture
 // have amount 0.
-layout(set = 0, binding = 5) uniform texture2DArray image_texture;
-layout(set = 0, binding = 6) uniform sampler image_sampler;
+layout(set = 0, binding = BINDING_IMAGE_TEXTURE) uniform texture2DArray image_texture;
+layout(set = 0, binding = BINDING_IMAGE_SAMPLER) uniform sampler image_sampler;
 struct TextureRecord {
     vec2 repeat_uv;  // repeats of the image along p and along t
     float amount;    // the style's "mix"
@@ -74,16 +73,14 @@ struct TextureRecord {
     vec2 rotation;   // (cos, sin): t = 0.5 + cos (t_M - 0.5) + sin (r_M - 0.5)
     vec2 unused;
 };
-layout(set = 0, binding = 7, std430) readonly buffer TextureRecords {
+layout(set = 0, binding = BINDING_TEXTURE_RECORDS, std430) readonly buffer TextureRecords {
     TextureRecord texture_records[];
 };
-#endif
 
-#ifdef ANALYTIC_CURVE
 // Control points of every analytically evaluated curve: (x, y, tangent,
 // 1 = linear segment to the next point). An anonymous block, so that
 // length() is available.
-layout(set = 0, binding = 3, std430) readonly buffer Curves {
+layout(set = 0, binding = BINDING_CURVES, std430) readonly buffer Curves {
     vec4 curve_points[];
 };
 
@@ -123,12 +120,10 @@ float curve(uint first, uint count, float x) {
     }
     return last.y;
 }
-#endif
 
-#ifdef CONTOURS
-// Per object (index id - 1): line width in pixels, strength. Bound only in
-// the variant of scenes that draw contours (src/render/contours.rs).
-layout(set = 0, binding = 8, std430) readonly buffer ContourParams {
+// Per object (index id - 1): line width in pixels, strength
+// (src/render/contours.rs).
+layout(set = 0, binding = BINDING_CONTOURS, std430) readonly buffer ContourParams {
     vec2 contour_params[];
 };
 
@@ -153,20 +148,7 @@ float contour_coverage(float x, vec2 grad, float q, float width) {
     float spacing = 1.0 / g;
     return c * clamp((spacing - (w + 1.0)) / (w + 1.0), 0.0, 1.0);
 }
-#endif
 
-const uint TRANSFER_NONE = 0u;
-const uint TRANSFER_TEXTURE = 1u;
-const uint TRANSFER_GRAY = 2u;
-const uint TRANSFER_ANALYTIC = 3u;
-// The layer holds the final intensity, levels(ω(γ(p))), baked.
-const uint BAKED_OMEGA = 4u;
-// γ(p) = p; the layer (RGBA) is a colour ramp over levels(ω(p)).
-const uint TRANSFER_RAMP = 5u;
-// The RGBA layer holds ramp(levels(ω(p))) whole.
-const uint BAKED_RAMP = 6u;
-
-#ifdef TRANSFER
 // Texel k of a layer holds the value at k / (n - 1): address texel centres
 // so that both ends are hit exactly. Every layer is as wide as the array.
 vec4 transfer_texel(float x, uint layer) {
@@ -174,7 +156,6 @@ vec4 transfer_texel(float x, uint layer) {
     float u = (clamp(x, 0.0, 1.0) * (n - 1.0) + 0.5) / n;
     return texture(sampler2DArray(transfer_texture, transfer_sampler), vec3(u, 0.5, float(layer)));
 }
-#endif
 
 // Gooch et al. 1998 with a neutral gray object colour: cool blue to warm
 // yellow.
@@ -182,120 +163,119 @@ const vec3 GOOCH_COOL = vec3(0.0, 0.0, 0.4) + 0.2 * vec3(0.75);
 const vec3 GOOCH_WARM = vec3(0.4, 0.4, 0.0) + 0.6 * vec3(0.75);
 
 void main() {
+    uint model = spec_features & SPEC_MODEL;
 #ifdef INDIRECT
     ObjectScalars obj = ObjectScalars(v_object_f.x, v_object_f.y, v_object_f.z, v_object_f.w, v_object_levels.x,
         v_object_levels.y, v_object_u.x, v_object_u.y, v_object_u.z, v_object_u.w, v_object_curve.x, v_object_curve.y);
 #endif
-#ifdef TEXTURE
-    // Explicit gradients, from the interpolated coordinate alone: lavapipe
-    // runs the uncovered lanes of a 2×2 quad with their buffer loads masked
-    // off (reading 0), so derivatives of anything loaded per lane would pick
-    // the coarsest mip along every triangle edge.
-    TextureRecord tr = texture_records[min(obj.id, uint(texture_records.length()) - 1u)];
-    vec3 dx = dFdx(v_coord);
-    vec3 dy = dFdy(v_coord);
-    vec2 rot = tr.rotation;
-    float t_tex = 0.5 + rot.x * (v_coord.y - 0.5) + rot.y * (v_coord.z - 0.5);
-    vec2 grad_x = vec2(dx.x, rot.x * dx.y + rot.y * dx.z) * tr.repeat_uv;
-    vec2 grad_y = vec2(dy.x, rot.x * dy.y + rot.y * dy.z) * tr.repeat_uv;
-    vec4 texel = textureGrad(sampler2DArray(image_texture, image_sampler),
-        vec3(v_coord.x * tr.repeat_uv.x, t_tex * tr.repeat_uv.y, float(tr.layer)), grad_x, grad_y);
-#endif
-#if defined(NORMALS) || defined(PACKED_NORMALS) || defined(LIGHTING)
-    // Technical models come with inconsistent winding: orient the normal
-    // towards the eye instead of trusting gl_FrontFacing.
-    float len = length(v_normal);
-    vec3 n = (len > 0.0) ? v_normal / len : vec3(0.0);
-    vec3 to_eye = normalize(cam.eye.xyz - v_position * cam.eye.w);
-    if (dot(n, to_eye) < 0.0) {
-        n = -n;
+    vec4 texel = vec4(1.0);
+    float texture_amount = 0.0;
+    if (spec(SPEC_TEXTURE)) {
+        // Explicit gradients, from the interpolated coordinate alone: lavapipe
+        // runs the uncovered lanes of a 2×2 quad with their buffer loads masked
+        // off (reading 0), so derivatives of anything loaded per lane would pick
+        // the coarsest mip along every triangle edge.
+        TextureRecord tr = texture_records[min(obj.id, uint(texture_records.length()) - 1u)];
+        vec3 dx = dFdx(v_coord);
+        vec3 dy = dFdy(v_coord);
+        vec2 rot = tr.rotation;
+        float t_tex = 0.5 + rot.x * (v_coord.y - 0.5) + rot.y * (v_coord.z - 0.5);
+        vec2 grad_x = vec2(dx.x, rot.x * dx.y + rot.y * dx.z) * tr.repeat_uv;
+        vec2 grad_y = vec2(dy.x, rot.x * dy.y + rot.y * dy.z) * tr.repeat_uv;
+        texel = textureGrad(sampler2DArray(image_texture, image_sampler),
+            vec3(v_coord.x * tr.repeat_uv.x, t_tex * tr.repeat_uv.y, float(tr.layer)), grad_x, grad_y);
+        texture_amount = tr.amount;
     }
+#if defined(NORMALS) || defined(PACKED_NORMALS)
+    const bool normal_needed = true;
+#else
+    bool normal_needed = model != MODEL_GRADIENT;
 #endif
+    vec3 n = vec3(0.0);
+    vec3 to_eye = vec3(0.0);
+    if (normal_needed) {
+        // Technical models come with inconsistent winding: orient the normal
+        // towards the eye instead of trusting gl_FrontFacing.
+        float len = length(v_normal);
+        n = (len > 0.0) ? v_normal / len : vec3(0.0);
+        to_eye = normalize(cam.eye.xyz - v_position * cam.eye.w);
+        if (dot(n, to_eye) < 0.0) {
+            n = -n;
+        }
+    }
     // The model's own intensity, before γ and ω (which apply to every
     // model, as in the paper's Fig. 9).
-#if defined(PHONG)
-    // Diffuse only, a headlight.
-    float p = max(dot(n, to_eye), 0.0);
-#elif defined(CEL)
-    // Four steps of the headlight's N·L.
-    float p = min(floor(max(dot(n, to_eye), 0.0) * 4.0), 3.0) / 3.0;
-#elif defined(GOOCH)
-    float p = 0.5 * (1.0 + dot(n, cam.light.xyz));
-#else
-    float p = v_coord.x;
-#endif
+    float p;
+    if (model == MODEL_PHONG) {
+        // Diffuse only, a headlight.
+        p = max(dot(n, to_eye), 0.0);
+    } else if (model == MODEL_CEL) {
+        // Four steps of the headlight's N·L.
+        p = min(floor(max(dot(n, to_eye), 0.0) * 4.0), 3.0) / 3.0;
+    } else if (model == MODEL_GOOCH) {
+        p = 0.5 * (1.0 + dot(n, cam.light.xyz));
+    } else {
+        p = v_coord.x;
+    }
     float i = p;
     uint mode = obj.transfer;
     if (mode == TRANSFER_GRAY) {
         i = obj.gray;
-    }
-#ifdef TRANSFER
-    else if (mode == TRANSFER_TEXTURE || mode == BAKED_OMEGA) {
+    } else if (spec(SPEC_TRANSFER) && (mode == TRANSFER_TEXTURE || mode == BAKED_OMEGA)) {
         i = transfer_texel(p, obj.layer).r;
-    }
-#endif
-#ifdef ANALYTIC_CURVE
-    else if (mode == TRANSFER_ANALYTIC) {
+    } else if (spec(SPEC_CURVES) && mode == TRANSFER_ANALYTIC) {
         i = curve(obj.curve_first, obj.curve_count, clamp(p, 0.0, 1.0));
     }
-#endif
-#ifdef CONTOURS
-    // Derivatives in uniform control flow: before any branch below.
-    float band_x = ((i > 0.0) ? pow(clamp(i, 0.0, 1.0), obj.p) : 0.0) * obj.q;
-    vec2 band_grad = vec2(dFdx(band_x), dFdy(band_x));
-    vec2 contour = contour_params[min(obj.id - 1u, uint(contour_params.length()) - 1u)];
-    // A baked layer holds the final intensity, not the band coordinate.
-    float line = (mode == BAKED_OMEGA || obj.q <= 0.0) ? 0.0 : contour_coverage(band_x, band_grad, obj.q, contour.x);
-    float contour_factor = 1.0 - contour.y * line;
-#endif
+    float contour_factor = 1.0;
+    if (spec(SPEC_CONTOURS)) {
+        // Derivatives in uniform control flow: before any branch below.
+        float band_x = ((i > 0.0) ? pow(clamp(i, 0.0, 1.0), obj.p) : 0.0) * obj.q;
+        vec2 band_grad = vec2(dFdx(band_x), dFdy(band_x));
+        vec2 contour = contour_params[min(obj.id - 1u, uint(contour_params.length()) - 1u)];
+        // A baked layer holds the final intensity, not the band coordinate.
+        float line = (mode == BAKED_OMEGA || obj.q <= 0.0) ? 0.0 : contour_coverage(band_x, band_grad, obj.q, contour.x);
+        contour_factor = 1.0 - contour.y * line;
+    }
     float intensity;
     if (mode == BAKED_OMEGA || mode == BAKED_RAMP) {
         intensity = i;
     } else {
         float w;
-#ifdef PAPER_LISTING
-        if (obj.formula == OMEGA_PAPER_LISTING) {
+        if (spec(SPEC_PAPER_LISTING) && obj.formula == OMEGA_PAPER_LISTING) {
             w = omega_paper_listing(i, obj.q, obj.f, obj.p);
         } else {
             w = omega(i, obj.q, obj.f, obj.p);
         }
-#else
-        w = omega(i, obj.q, obj.f, obj.p);
-#endif
         intensity = mix(obj.level_lo, obj.level_hi, w);
     }
 #ifdef COLOR
     // A colour ramp replaces Gooch's fixed cool-to-warm ramp.
-#ifdef GOOCH
-    vec3 rgb = mix(GOOCH_COOL, GOOCH_WARM, intensity);
-#else
-    vec3 rgb = vec3(intensity);
-#endif
-#ifdef TRANSFER
-    if (mode == TRANSFER_RAMP) {
-        rgb = transfer_texel(intensity, obj.layer).rgb;
-    } else if (mode == BAKED_RAMP) {
-        rgb = transfer_texel(p, obj.layer).rgb;
+    vec3 rgb = (model == MODEL_GOOCH) ? mix(GOOCH_COOL, GOOCH_WARM, intensity) : vec3(intensity);
+    if (spec(SPEC_TRANSFER)) {
+        if (mode == TRANSFER_RAMP) {
+            rgb = transfer_texel(intensity, obj.layer).rgb;
+        } else if (mode == BAKED_RAMP) {
+            rgb = transfer_texel(p, obj.layer).rgb;
+        }
     }
 #endif
-#endif
-#ifdef TEXTURE
     // The projected texture multiplies the shaded value by
     // mix(1, texel, mix): mix = 0 leaves it, mix = 1 multiplies fully.
+    if (spec(SPEC_TEXTURE)) {
 #ifdef COLOR
-    rgb *= mix(vec3(1.0), texel.rgb, tr.amount);
+        rgb *= mix(vec3(1.0), texel.rgb, texture_amount);
 #else
-    intensity *= mix(1.0, texel.r, tr.amount);
+        intensity *= mix(1.0, texel.r, texture_amount);
 #endif
-#endif
-#ifdef CONTOURS
+    }
     // Lines darken the final value, as the enhancement's edges do.
+    if (spec(SPEC_CONTOURS)) {
 #ifdef COLOR
-    rgb *= contour_factor;
+        rgb *= contour_factor;
 #else
-    intensity *= contour_factor;
+        intensity *= contour_factor;
 #endif
-#endif
+    }
 #ifndef PACKED_INTENSITY
 #ifdef COLOR
     out_intensity = vec4(rgb, 1.0);

@@ -14,7 +14,7 @@ layout(location = 2) out vec3 v_position;
 
 #ifdef INDIRECT
 // Every object's record; anonymous, so that length() is available.
-layout(set = 0, binding = 4, std430) readonly buffer Objects {
+layout(set = 0, binding = BINDING_RECORDS, std430) readonly buffer Objects {
     ObjectRecord objects[];
 };
 #include "object_varyings.glsl"

@@ -5,10 +5,6 @@
 // q = 0 means no quantisation. fract(x) replaces the listing's
 // mod(ip, 1/q)*q, which lands just below 1 on band edges in float32, and
 // f = 1 is handled without dividing by 1 - f.
-// Which ω an object's record or a probe asks for (src/render/gpu_types.rs).
-const uint OMEGA_CANONICAL = 0u;
-const uint OMEGA_PAPER_LISTING = 1u;
-
 float omega(float i, float q, float f, float p) {
     float c = clamp(i, 0.0, 1.0);
     // pow(0, p) is undefined in GLSL; and a NaN input clamps to 0 above on
@@ -27,7 +23,6 @@ float omega(float i, float q, float f, float p) {
     return min((band + ramp) / q, 1.0);
 }
 
-#ifdef PAPER_LISTING
 // Listing 1 of the paper exactly as printed, for comparison only: it
 // divides by zero at f = 1, jumps at band edges and exceeds 1 (see
 // docs/accuracy.md). Never the default.
@@ -39,4 +34,3 @@ float omega_paper_listing(float i, float q, float f, float p) {
     mf = step(f, mf) * (mf - f) / (1.0 - f);
     return mix(iq - r, iq + r, mf);
 }
-#endif

@@ -3,12 +3,13 @@
 // checked against the f64 reference at exactly chosen inputs (band edges
 // and their neighbouring floats), which a rendered image cannot hit.
 layout(local_size_x = 64, local_size_y = 1, local_size_z = 1) in;
+#include "omega_eval_interface.glsl"
 #include "gradient.glsl"
 
-layout(set = 0, binding = 0, std430) readonly buffer Inputs {
+layout(set = 0, binding = BINDING_INPUTS, std430) readonly buffer Inputs {
     vec4 v[];
 } inputs;
-layout(set = 0, binding = 1, std430) buffer Outputs {
+layout(set = 0, binding = BINDING_OUTPUTS, std430) buffer Outputs {
     float v[];
 } outputs;
 
@@ -24,14 +25,10 @@ void main() {
     }
     vec4 a = inputs.v[k];
     float w;
-#ifdef PAPER_LISTING
-    if (pc.formula == OMEGA_PAPER_LISTING) {
+    if (spec(SPEC_PAPER_LISTING) && pc.formula == OMEGA_PAPER_LISTING) {
         w = omega_paper_listing(a.x, a.y, a.z, a.w);
     } else {
         w = omega(a.x, a.y, a.z, a.w);
     }
-#else
-    w = omega(a.x, a.y, a.z, a.w);
-#endif
     outputs.v[k] = w;
 }

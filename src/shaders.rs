@@ -1,77 +1,89 @@
 //! SPIR-V of every shader variant, compiled by build.rs from `shaders/`.
+//! A variant is a set of defines that changes the shader's interface; what
+//! varies per scene is the specialization word given at pipeline creation
+//! (src/render/interface.rs).
+
+/// One program and the define sets build.rs compiled it with.
+pub struct Program {
+    pub name: &'static str,
+    /// The feature groups build.rs combines (`"A|B"`: one or none of them).
+    pub features: &'static [&'static str],
+    pub variants: &'static [(&'static [&'static str], &'static [u8])],
+}
 
 mod generated {
+    use super::Program;
     include!(concat!(env!("OUT_DIR"), "/shaders.rs"));
 }
 
-/// The module of `program` compiled with exactly the features in `enabled`
-/// (any order). Asking for a program or feature that build.rs does not
-/// compile is a bug in the caller, not an input error.
-pub fn variant(program: &str, enabled: &[&str]) -> &'static [u8] {
-    let (_, features, modules) = generated::PROGRAMS
-        .iter()
-        .find(|(name, _, _)| *name == program)
-        .unwrap_or_else(|| panic!("no shader program {program:?}"));
-    // Mixed radix over the groups, as build.rs numbers them.
-    let mut index = 0usize;
-    let mut weight = 1usize;
-    let mut matched = 0;
-    for group in features.iter() {
-        let options: Vec<&str> = group.split('|').collect();
-        let chosen: Vec<usize> = options
-            .iter()
-            .enumerate()
-            .filter(|(_, o)| enabled.contains(o))
-            .map(|(k, _)| k)
-            .collect();
-        assert!(
-            chosen.len() <= 1,
-            "{program}: {group} are mutually exclusive, got {enabled:?}"
-        );
-        if let Some(k) = chosen.first() {
-            index += (k + 1) * weight;
-            matched += 1;
-        }
-        weight *= options.len() + 1;
-    }
-    assert_eq!(
-        matched,
-        enabled.len(),
-        "{program} lacks one of the features {enabled:?} (it has {features:?})"
-    );
-    modules[index]
+/// Every program, for the benches that report module counts and the test
+/// that validates every module.
+pub fn programs() -> &'static [Program] {
+    generated::PROGRAMS
 }
 
-/// Builds a feature list from (name, wanted) pairs.
+/// The module of `program` compiled with exactly the defines in `enabled`
+/// (any order). Asking for a program or define set that build.rs does not
+/// compile is a bug in the caller, not an input error.
+pub fn variant(program: &str, enabled: &[&str]) -> &'static [u8] {
+    let p = programs()
+        .iter()
+        .find(|p| p.name == program)
+        .unwrap_or_else(|| panic!("no shader program {program:?}"));
+    let same = |defines: &[&str]| defines.len() == enabled.len() && defines.iter().all(|d| enabled.contains(d));
+    match p.variants.iter().find(|(defines, _)| same(defines)) {
+        Some((_, module)) => module,
+        None => panic!(
+            "{program} has no variant {enabled:?}: its groups are {:?}, of which build.rs compiles {} combinations",
+            p.features,
+            p.variants.len()
+        ),
+    }
+}
+
+/// Builds a define list from (name, wanted) pairs.
 pub fn features<'a>(flags: &[(&'a str, bool)]) -> Vec<&'a str> {
     flags.iter().filter(|(_, on)| *on).map(|(f, _)| *f).collect()
+}
+
+/// Modules and their bytes over every program.
+pub fn totals() -> (usize, usize) {
+    programs()
+        .iter()
+        .flat_map(|p| p.variants.iter())
+        .fold((0, 0), |(n, bytes), (_, m)| (n + 1, bytes + m.len()))
 }
 
 #[cfg(test)]
 mod tests {
     #[test]
-    fn variants_are_distinct_per_feature_set() {
+    fn variants_are_distinct_per_define_set() {
         let a = super::variant("gbuffer_frag", &[]);
-        let b = super::variant("gbuffer_frag", &["PHONG"]);
-        let c = super::variant("gbuffer_frag", &["GOOCH", "COLOR"]);
-        let d = super::variant("gbuffer_frag", &["COLOR", "GOOCH"]);
+        let b = super::variant("gbuffer_frag", &["COLOR"]);
+        let c = super::variant("gbuffer_frag", &["NORMALS", "COLOR"]);
+        let d = super::variant("gbuffer_frag", &["COLOR", "NORMALS"]);
         assert_ne!(a, b);
         assert_ne!(b, c);
         assert_eq!(c, d, "order does not matter");
     }
 
     #[test]
-    #[should_panic(expected = "mutually exclusive")]
-    fn exclusive_features_cannot_combine() {
-        super::variant("gbuffer_frag", &["PHONG", "CEL"]);
+    #[should_panic(expected = "has no variant")]
+    fn excluded_combinations_are_not_compiled() {
+        super::variant("gbuffer_frag", &["PACKED_INTENSITY", "COLOR"]);
     }
 
     #[test]
-    fn every_variant_is_spirv() {
-        for (name, _, modules) in super::generated::PROGRAMS {
-            for (mask, m) in modules.iter().enumerate() {
-                assert_eq!(&m[..4], &[0x03, 0x02, 0x23, 0x07], "{name} variant {mask}");
+    fn every_variant_is_spirv_and_the_budget_holds() {
+        for p in super::programs() {
+            for (defines, m) in p.variants {
+                assert_eq!(&m[..4], &[0x03, 0x02, 0x23, 0x07], "{} {defines:?}", p.name);
             }
         }
+        // The limits of the shader build (issue: variants by interface);
+        // `projtex bench shaders` prints the counts.
+        let (modules, bytes) = super::totals();
+        assert!(modules <= 160, "{modules} modules");
+        assert!(bytes <= 4 << 20, "{bytes} bytes of SPIR-V");
     }
 }

@@ -37,16 +37,6 @@ impl ShadingModel {
             .ok_or_else(|| format!("unknown shading model {s:?}: expected gradient, phong, gooch or cel"))
     }
 
-    /// The shader define that selects this model (none for the gradient).
-    pub fn define(self) -> Option<&'static str> {
-        match self {
-            Self::Gradient => None,
-            Self::Phong => Some("PHONG"),
-            Self::Gooch => Some("GOOCH"),
-            Self::Cel => Some("CEL"),
-        }
-    }
-
     /// The model's own intensity before γ and ω, given the unit normal
     /// facing the eye, the unit direction to the eye and the key light;
     /// `coordinate` is the gradient's projected p. The f64 twin of

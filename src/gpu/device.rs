@@ -258,10 +258,7 @@ impl Device {
     }
 
     pub(super) fn allocator_report(&self) -> (usize, u64) {
-        self.allocator.lock().map_or((0, 0), |a| {
-            let r = a.generate_report();
-            (r.allocations.len(), r.total_allocated_bytes)
-        })
+        self.allocator.lock().map_or((0, 0), |a| allocation_totals(&a))
     }
 
     pub fn free(&self, allocation: Allocation) {
@@ -325,4 +322,12 @@ impl Drop for Device {
             self.raw.destroy_device(None);
         }
     }
+}
+
+/// Allocations and the bytes asked for, not the blocks' allocated bytes:
+/// those include alignment padding, which depends on where each allocation
+/// happened to land.
+pub fn allocation_totals(allocator: &Allocator) -> (usize, u64) {
+    let r = allocator.generate_report();
+    (r.allocations.len(), r.allocations.iter().map(|a| a.size).sum())
 }

@@ -68,17 +68,48 @@ pub fn pipeline_layout(
     Ok(PipelineLayout::from_raw(device, raw, name))
 }
 
+/// The specialization word of a shader (constant id 0): the bits of its
+/// interface's `spec` list (src/render/interface.rs). A module without the
+/// constant ignores it.
+pub struct Specialization {
+    word: u32,
+    entry: [vk::SpecializationMapEntry; 1],
+}
+
+impl Specialization {
+    pub fn new(word: u32) -> Self {
+        Self {
+            word,
+            entry: [vk::SpecializationMapEntry {
+                constant_id: 0,
+                offset: 0,
+                size: 4,
+            }],
+        }
+    }
+
+    fn info(&self) -> vk::SpecializationInfo<'_> {
+        vk::SpecializationInfo::default()
+            .map_entries(&self.entry)
+            .data(bytemuck::bytes_of(&self.word))
+    }
+}
+
 pub fn compute_pipeline(
     device: &Arc<Device>,
     layout: &PipelineLayout,
     spirv: &[u8],
+    spec: u32,
     name: &str,
 ) -> Result<Pipeline, GpuError> {
     let module = shader_module(device, spirv, &format!("{name} shader"))?;
+    let spec = Specialization::new(spec);
+    let spec_info = spec.info();
     let stage = vk::PipelineShaderStageCreateInfo::default()
         .stage(vk::ShaderStageFlags::COMPUTE)
         .module(module.raw)
-        .name(c"main");
+        .name(c"main")
+        .specialization_info(&spec_info);
     let info = [vk::ComputePipelineCreateInfo::default().stage(stage).layout(layout.raw)];
     // SAFETY: module and layout are alive for the call.
     let raw = unsafe {
@@ -216,6 +247,8 @@ pub struct GraphicsShaders<'a> {
     /// Vertex streams: stream k is one tightly packed vec3 per vertex, bound
     /// at binding k and read at location k. 0 for shaders that read none.
     pub vec3_streams: u32,
+    /// The specialization word of both stages.
+    pub spec: u32,
 }
 
 /// The fixed-function state every graphics pipeline here shares: triangle
@@ -243,15 +276,19 @@ impl FixedState {
     ) -> Result<Pipeline, GpuError> {
         let vert = shader_module(device, shaders.vert, &format!("{name} vertex shader"))?;
         let frag = shader_module(device, shaders.frag, &format!("{name} fragment shader"))?;
+        let spec = Specialization::new(shaders.spec);
+        let spec_info = spec.info();
         let stages = [
             vk::PipelineShaderStageCreateInfo::default()
                 .stage(vk::ShaderStageFlags::VERTEX)
                 .module(vert.raw)
-                .name(c"main"),
+                .name(c"main")
+                .specialization_info(&spec_info),
             vk::PipelineShaderStageCreateInfo::default()
                 .stage(vk::ShaderStageFlags::FRAGMENT)
                 .module(frag.raw)
-                .name(c"main"),
+                .name(c"main")
+                .specialization_info(&spec_info),
         ];
         let bindings: Vec<_> = (0..shaders.vec3_streams)
             .map(|k| vk::VertexInputBindingDescription {

@@ -12,22 +12,23 @@ use ash::vk;
 
 use crate::gpu::barrier::Access;
 use crate::gpu::commands::{dispatch_size, CommandContext};
-use crate::gpu::handles::{DescriptorSetLayout, Pipeline, PipelineLayout};
-use crate::gpu::pipeline::{self, Binding, DescriptorSets, DescriptorWrites};
+use crate::gpu::handles::Pipeline;
+use crate::gpu::pipeline;
 use crate::gpu::timestamps::PassTimer;
 use crate::gpu::{Buffer, Device, GpuError, Image, ImageDesc};
 use crate::look::DisplaySettings;
 use crate::shaders;
 
+use super::bound_set::{BoundSet, Descriptor};
 use super::enhance_fused::{FusedEnhancement, FusedParts};
+use super::interface::display as dp;
+use super::interface::Slot;
 use super::enhance_pass::DepthFrame;
 use super::gpu_types::{DisplayPush, FusedPush};
 use super::settings::Selection;
 use super::targets::GBufferTargets;
 
 const C: vk::ShaderStageFlags = vk::ShaderStageFlags::COMPUTE;
-const SAMPLED: vk::DescriptorType = vk::DescriptorType::SAMPLED_IMAGE;
-const STORAGE: vk::DescriptorType = vk::DescriptorType::STORAGE_IMAGE;
 pub const OUTPUT_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
 
 /// What the display pass multiplies in.
@@ -41,12 +42,10 @@ pub enum Enhancement<'a> {
 
 pub struct DisplayPass {
     pipeline: Pipeline,
-    layout: PipelineLayout,
-    sets: DescriptorSets,
-    _set_layout: DescriptorSetLayout,
+    bound: BoundSet,
     pub output: Image,
-    /// The selection bits and their word count; bound at binding 4.
-    _selection: Option<(Buffer, u32)>,
+    /// The selection bits (one zero word without a selection).
+    _selection: Buffer,
     push: DisplayPush,
     fused: Option<FusedParts>,
 }
@@ -77,81 +76,54 @@ impl DisplayPass {
             Enhancement::Factor(f) => Some(f),
             _ => fused.as_ref().and_then(|f| f.factor.as_ref()),
         };
-        // Intensity and ids, where they have targets of their own (not
-        // packed), and the output.
-        let mut bindings = Vec::new();
-        if targets.intensity.is_some() {
-            bindings.push(Binding::new(0, SAMPLED, C));
-        }
-        if targets.id.is_some() {
-            bindings.push(Binding::new(1, SAMPLED, C));
-        }
-        bindings.push(Binding::new(2, STORAGE, C));
-        if factor.is_some() {
-            bindings.push(Binding::new(3, STORAGE, C));
-        }
-        let selection = if sel_in.is_empty() {
-            None
-        } else {
-            bindings.push(Binding::new(4, vk::DescriptorType::STORAGE_BUFFER, C));
-            let bits = sel_in.bits(max_id);
-            let buf = Buffer::with_data(
-                device,
-                bytemuck::cast_slice(&bits),
-                vk::BufferUsageFlags::STORAGE_BUFFER,
-                "selection bits",
-            )?;
-            Some((buf, bits.len() as u32))
+        // Without a selection the shader's highlight is specialized away and
+        // one zero word stands in for the bits.
+        let highlight = !sel_in.is_empty();
+        let bits = match highlight {
+            true => sel_in.bits(max_id),
+            false => vec![0],
         };
-        if let Some(f) = &fused {
-            f.bindings(&mut bindings);
+        let selection = Buffer::with_data(
+            device,
+            bytemuck::cast_slice(&bits),
+            vk::BufferUsageFlags::STORAGE_BUFFER,
+            "selection bits",
+        )?;
+        let selection_words = if highlight { bits.len() as u32 } else { 0 };
+        // Intensity and ids where they have targets of their own (not
+        // packed), the output, the factor where there is one.
+        let mut resources: Vec<(Slot, Descriptor)> = [
+            (dp::INTENSITY, targets.intensity.as_ref()),
+            (dp::ID, targets.id.as_ref()),
+        ]
+        .into_iter()
+        .filter_map(|(slot, image)| Some((slot, Descriptor::sampled(image?))))
+        .collect();
+        resources.push((dp::OUTPUT, Descriptor::storage(&output)));
+        resources.push((dp::SELECTION, Descriptor::buffer(&selection)));
+        if let Some(f) = factor {
+            resources.push((dp::FACTOR, Descriptor::storage(f)));
         }
-        let set_layout = pipeline::set_layout(device, &bindings, "display set layout")?;
+        if let Some(f) = &fused {
+            resources.extend(f.resources(targets));
+        }
         let push_size = match fused {
             Some(_) => std::mem::size_of::<FusedPush>(),
             None => std::mem::size_of::<DisplayPush>(),
         };
-        let layout = pipeline::pipeline_layout(
-            device,
-            &[set_layout.raw],
-            push_size as u32,
-            C,
-            "display pipeline layout",
-        )?;
-        let sets = DescriptorSets::new(device, &[(&set_layout, &bindings)], "display")?;
-        let s = sets.sets[0];
-        let read = vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL;
-        let general = vk::ImageLayout::GENERAL;
-        let mut w = DescriptorWrites::default().image(s, 2, STORAGE, output.view, general);
-        if let Some(i) = &targets.intensity {
-            w = w.image(s, 0, SAMPLED, i.view, read);
-        }
-        if let Some(i) = &targets.id {
-            w = w.image(s, 1, SAMPLED, i.view, read);
-        }
-        if let Some(f) = factor {
-            w = w.image(s, 3, STORAGE, f.view, general);
-        }
-        if let Some((b, _)) = &selection {
-            w = w.buffer(s, 4, vk::DescriptorType::STORAGE_BUFFER, b.raw);
-        }
-        if let Some(f) = &fused {
-            w = f.writes(w, s, targets);
-        }
-        w.submit(device);
+        let bound = BoundSet::new(device, &resources, (push_size as u32, C), "display")?;
         let spirv = match &fused {
-            Some(f) => f.shader(selection.is_some(), targets.color(), targets.intensity.is_none()),
+            Some(f) => f.shader(targets.intensity.is_none()),
             None => shaders::variant(
                 "display",
-                &shaders::features(&[
-                    ("ENHANCE", factor.is_some()),
-                    ("HIGHLIGHT", selection.is_some()),
-                    ("MSAA", targets.multisampled()),
-                    ("COLOR", targets.color()),
-                ]),
+                &shaders::features(&[("ENHANCE", factor.is_some()), ("MSAA", targets.multisampled())]),
             ),
         };
-        let pipeline = pipeline::compute_pipeline(device, &layout, spirv, "display pipeline")?;
+        let spec = [(highlight, dp::SPEC_HIGHLIGHT), (targets.color(), dp::SPEC_COLOR)]
+            .iter()
+            .filter(|(on, _)| *on)
+            .fold(0, |word, (_, bit)| word | bit);
+        let pipeline = pipeline::compute_pipeline(device, &bound.layout, spirv, spec, "display pipeline")?;
         let reference = sel_in.reference.unwrap_or(0);
         let bg = settings.background.map(|c| c as f32);
         let hl = settings.highlight.map(|c| c as f32);
@@ -160,13 +132,11 @@ impl DisplayPass {
             highlight: [hl[0], hl[1], hl[2], 0.5],
             size: targets.output,
             reference,
-            selection_words: selection.as_ref().map_or(0, |s| s.1),
+            selection_words,
         };
         Ok(Self {
             pipeline,
-            layout,
-            sets,
-            _set_layout: set_layout,
+            bound,
             output,
             _selection: selection,
             push,
@@ -219,8 +189,8 @@ impl DisplayPass {
                     let [gx, gy] = dispatch_size(self.push.size);
                     ctx.dispatch(
                         &self.pipeline,
-                        &self.layout,
-                        &self.sets.sets,
+                        &self.bound.layout,
+                        &self.bound.sets.sets,
                         bytemuck::bytes_of(&self.push),
                         [gx, gy, 1],
                     );
@@ -229,8 +199,8 @@ impl DisplayPass {
                     f.prepare(ctx, targets);
                     ctx.dispatch(
                         &self.pipeline,
-                        &self.layout,
-                        &self.sets.sets,
+                        &self.bound.layout,
+                        &self.bound.sets.sets,
                         bytemuck::bytes_of(&f.push(self.push, depth)),
                         f.groups(targets.extent),
                     );

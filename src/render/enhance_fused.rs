@@ -19,23 +19,21 @@ use ash::vk;
 
 use crate::gpu::barrier::Access;
 use crate::gpu::commands::CommandContext;
-use crate::gpu::handles::{DescriptorSetLayout, Pipeline, PipelineLayout};
-use crate::gpu::pipeline::{self, Binding, DescriptorSets, DescriptorWrites};
+use crate::gpu::handles::Pipeline;
+use crate::gpu::pipeline;
 use crate::gpu::timestamps::PassTimer;
 use crate::gpu::{Buffer, BufferDesc, Device, GpuError, Image, ImageDesc};
 use crate::look::{EdgeSettings, UnsharpSettings};
 use crate::shaders;
 
+use super::bound_set::{BoundSet, Descriptor};
 use super::enhance_pass::DepthFrame;
+use super::interface::{blur_rows as rows, display as dp, Slot};
 use super::gpu_types::{BlurPush, DisplayPush, EnhanceParams, FusedPush, FUSED_MAX_RADIUS};
 use super::settings::Tile;
 use super::targets::GBufferTargets;
 
 const C: vk::ShaderStageFlags = vk::ShaderStageFlags::COMPUTE;
-const SAMPLED: vk::DescriptorType = vk::DescriptorType::SAMPLED_IMAGE;
-const BUFFER: vk::DescriptorType = vk::DescriptorType::STORAGE_BUFFER;
-const READ: vk::ImageLayout = vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL;
-const DEPTH_READ: vk::ImageLayout = vk::ImageLayout::DEPTH_STENCIL_READ_ONLY_OPTIMAL;
 /// Pixels per invocation of the run form (`RUN` in its shaders).
 const RUN: u32 = 64;
 /// Invocations per workgroup of the run form, each way.
@@ -95,9 +93,7 @@ pub const RUN_MAX_RADIUS: i32 = 16;
 /// less than an image's texels.
 struct RowsBlur {
     pipeline: Pipeline,
-    layout: PipelineLayout,
-    sets: DescriptorSets,
-    _set_layout: DescriptorSetLayout,
+    bound: BoundSet,
     buffer: Buffer,
 }
 
@@ -129,43 +125,27 @@ impl FusedParts {
         Ok(Self { settings, rows, factor })
     }
 
-    /// The bindings the composite shader adds to the display pass's.
-    pub fn bindings(&self, bindings: &mut Vec<Binding>) {
-        if self.settings.edges.enabled {
-            bindings.push(Binding::new(5, SAMPLED, C));
-        }
-        bindings.push(Binding::new(6, SAMPLED, C));
-        if self.rows.is_some() {
-            bindings.push(Binding::new(7, BUFFER, C));
-        }
-    }
-
-    pub fn writes(
-        &self,
-        mut w: DescriptorWrites,
-        set: vk::DescriptorSet,
-        targets: &GBufferTargets,
-    ) -> DescriptorWrites {
+    /// The slots the composite shader adds to the display pass's.
+    pub fn resources(&self, targets: &GBufferTargets) -> Vec<(Slot, Descriptor)> {
+        let mut r = Vec::new();
         if self.settings.edges.enabled {
             let normal = targets.normal.as_ref().expect("edges need the normal target");
-            w = w.image(set, 5, SAMPLED, normal.view, READ);
+            r.push((dp::NORMAL, Descriptor::sampled(normal)));
         }
-        w = w.image(set, 6, SAMPLED, targets.depth.view, DEPTH_READ);
-        if let Some(r) = &self.rows {
-            w = w.buffer(set, 7, BUFFER, r.buffer.raw);
+        r.push((dp::DEPTH, Descriptor::sampled(&targets.depth)));
+        if let Some(rows) = &self.rows {
+            r.push((dp::ROWS, Descriptor::buffer(&rows.buffer)));
         }
-        w
+        r
     }
 
     /// The composite shader for this form; `packed_intensity` where the
     /// packed normal target holds the intensity (and no target of its own).
-    pub fn shader(&self, highlight: bool, color: bool, packed_intensity: bool) -> &'static [u8] {
+    pub fn shader(&self, packed_intensity: bool) -> &'static [u8] {
         let s = &self.settings;
         let mut defines = shaders::features(&[
             ("EDGES", s.edges.enabled),
             ("UNSHARP", s.unsharp.enabled),
-            ("HIGHLIGHT", highlight),
-            ("COLOR", color),
             ("FACTOR", self.factor.is_some()),
         ]);
         match s.form {
@@ -173,7 +153,8 @@ impl FusedParts {
                 if s.unsharp.enabled {
                     defines.extend(window_define(blur_radius(s.unsharp.sigma)));
                 }
-                if packed_intensity {
+                // The packed target holds the intensity only with edges.
+                if packed_intensity && s.edges.enabled {
                     defines.push("PACKED_INTENSITY");
                 }
                 shaders::variant("enhance_columns", &defines)
@@ -244,30 +225,19 @@ impl RowsBlur {
             BufferDesc::new_gpu_only(w as u64 * h as u64 * 4, vk::BufferUsageFlags::STORAGE_BUFFER),
             "enhance blur rows",
         )?;
-        let bindings = [Binding::new(0, SAMPLED, C), Binding::new(1, BUFFER, C)];
-        let set_layout = pipeline::set_layout(device, &bindings, "blur rows set layout")?;
-        let layout = pipeline::pipeline_layout(
+        let bound = BoundSet::new(
             device,
-            &[set_layout.raw],
-            std::mem::size_of::<BlurPush>() as u32,
-            C,
-            "blur rows pipeline layout",
+            &[
+                (rows::DEPTH, Descriptor::sampled(&targets.depth)),
+                (rows::ROWS, Descriptor::buffer(&buffer)),
+            ],
+            (std::mem::size_of::<BlurPush>() as u32, C),
+            "blur rows",
         )?;
-        let sets = DescriptorSets::new(device, &[(&set_layout, &bindings)], "blur rows")?;
-        DescriptorWrites::default()
-            .image(sets.sets[0], 0, SAMPLED, targets.depth.view, DEPTH_READ)
-            .buffer(sets.sets[0], 1, BUFFER, buffer.raw)
-            .submit(device);
         let defines: Vec<&str> = window_define(blur_radius(unsharp.sigma)).into_iter().collect();
         let spirv = shaders::variant("blur_rows", &defines);
-        let pipeline = pipeline::compute_pipeline(device, &layout, spirv, "blur rows pipeline")?;
-        Ok(Self {
-            pipeline,
-            layout,
-            sets,
-            _set_layout: set_layout,
-            buffer,
-        })
+        let pipeline = pipeline::compute_pipeline(device, &bound.layout, spirv, 0, "blur rows pipeline")?;
+        Ok(Self { pipeline, bound, buffer })
     }
 
     fn record(&self, ctx: &CommandContext, targets: &GBufferTargets, unsharp: &UnsharpSettings, depth: DepthFrame) {
@@ -286,8 +256,8 @@ impl RowsBlur {
         let groups = [w.div_ceil(RUN * RUN_GROUP), h.div_ceil(RUN_GROUP), 1];
         ctx.dispatch(
             &self.pipeline,
-            &self.layout,
-            &self.sets.sets,
+            &self.bound.layout,
+            &self.bound.sets.sets,
             bytemuck::bytes_of(&push),
             groups,
         );

@@ -9,29 +9,25 @@ use ash::vk;
 
 use crate::gpu::barrier::Access;
 use crate::gpu::commands::{dispatch_size, CommandContext};
-use crate::gpu::handles::{DescriptorSetLayout, Pipeline, PipelineLayout};
-use crate::gpu::pipeline::{self, Binding, DescriptorSets, DescriptorWrites};
+use crate::gpu::handles::Pipeline;
+use crate::gpu::pipeline;
 use crate::gpu::timestamps::PassTimer;
 use crate::gpu::{Device, GpuError, Image, ImageDesc};
 use crate::look::{EdgeSettings, UnsharpSettings};
 use crate::shaders;
 
+use super::bound_set::{BoundSet, Descriptor};
 pub use super::gpu_types::DepthFrame;
+use super::interface::{blur as bl, enhance as en};
 use super::gpu_types::{BlurPush, EnhanceParams, EnhancePush};
 use super::targets::GBufferTargets;
 
 const C: vk::ShaderStageFlags = vk::ShaderStageFlags::COMPUTE;
-const SAMPLED: vk::DescriptorType = vk::DescriptorType::SAMPLED_IMAGE;
-const STORAGE: vk::DescriptorType = vk::DescriptorType::STORAGE_IMAGE;
-const DEPTH_READ: vk::ImageLayout = vk::ImageLayout::DEPTH_STENCIL_READ_ONLY_OPTIMAL;
-const COLOR_READ: vk::ImageLayout = vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL;
 
 struct Blur {
     from_depth: Pipeline,
     from_image: Pipeline,
-    layouts: [PipelineLayout; 2],
-    sets: DescriptorSets,
-    _set_layouts: [DescriptorSetLayout; 2],
+    sets: [BoundSet; 2],
     horizontal: Image,
     vertical: Image,
     settings: UnsharpSettings,
@@ -40,9 +36,7 @@ struct Blur {
 pub struct EnhancePass {
     blur: Option<Blur>,
     pipeline: Pipeline,
-    layout: PipelineLayout,
-    sets: DescriptorSets,
-    _set_layout: DescriptorSetLayout,
+    bound: BoundSet,
     pub factor: Image,
     edges: EdgeSettings,
     lambda: f32,
@@ -95,48 +89,33 @@ impl EnhancePass {
             ),
             "enhance factor",
         )?;
-        let mut bindings = vec![Binding::new(0, SAMPLED, C)];
-        if edges.enabled {
-            bindings.push(Binding::new(1, SAMPLED, C));
-        }
-        bindings.push(Binding::new(2, SAMPLED, C));
-        bindings.push(Binding::new(3, STORAGE, C));
-        if blur.is_some() {
-            bindings.push(Binding::new(4, STORAGE, C));
-        }
-        let set_layout = pipeline::set_layout(device, &bindings, "enhance set layout")?;
-        let layout = pipeline::pipeline_layout(
-            device,
-            &[set_layout.raw],
-            std::mem::size_of::<EnhancePush>() as u32,
-            C,
-            "enhance pipeline layout",
-        )?;
-        let sets = DescriptorSets::new(device, &[(&set_layout, &bindings)], "enhance")?;
-        let s = sets.sets[0];
-        let mut w = DescriptorWrites::default()
-            .image(s, 0, SAMPLED, separate_ids(targets).view, COLOR_READ)
-            .image(s, 2, SAMPLED, targets.depth.view, DEPTH_READ)
-            .image(s, 3, STORAGE, factor.view, vk::ImageLayout::GENERAL);
+        let mut resources = vec![
+            (en::ID, Descriptor::sampled(separate_ids(targets))),
+            (en::DEPTH, Descriptor::sampled(&targets.depth)),
+            (en::FACTOR, Descriptor::storage(&factor)),
+        ];
         if edges.enabled {
             let normal = targets.normal.as_ref().expect("edges need the normal target");
-            w = w.image(s, 1, SAMPLED, normal.view, COLOR_READ);
+            resources.push((en::NORMAL, Descriptor::sampled(normal)));
         }
         if let Some(b) = &blur {
-            w = w.image(s, 4, STORAGE, b.vertical.view, vk::ImageLayout::GENERAL);
+            resources.push((en::BLURRED, Descriptor::storage(&b.vertical)));
         }
-        w.submit(device);
+        let bound = BoundSet::new(
+            device,
+            &resources,
+            (std::mem::size_of::<EnhancePush>() as u32, C),
+            "enhance",
+        )?;
         let spirv = shaders::variant(
             "enhance",
             &shaders::features(&[("EDGES", edges.enabled), ("UNSHARP", unsharp.enabled), ("MSAA", msaa)]),
         );
-        let pipeline = pipeline::compute_pipeline(device, &layout, spirv, "enhance pipeline")?;
+        let pipeline = pipeline::compute_pipeline(device, &bound.layout, spirv, 0, "enhance pipeline")?;
         Ok(Some(Self {
             blur,
             pipeline,
-            layout,
-            sets,
-            _set_layout: set_layout,
+            bound,
             factor,
             edges,
             lambda: unsharp.lambda as f32,
@@ -176,8 +155,8 @@ impl EnhancePass {
             ctx.overwrite(&self.factor, Access::ComputeStorageWrite);
             ctx.dispatch(
                 &self.pipeline,
-                &self.layout,
-                &self.sets.sets,
+                &self.bound.layout,
+                &self.bound.sets.sets,
                 bytemuck::bytes_of(&push),
                 [gx, gy, 1],
             )
@@ -189,42 +168,45 @@ impl Blur {
     fn new(device: &Arc<Device>, targets: &GBufferTargets, settings: UnsharpSettings) -> Result<Self, GpuError> {
         let horizontal = storage_image(device, targets.output, "enhance blur horizontal")?;
         let vertical = storage_image(device, targets.output, "enhance blur vertical")?;
-        let b_depth = [Binding::new(0, SAMPLED, C), Binding::new(1, STORAGE, C)];
-        let b_image = [Binding::new(0, STORAGE, C), Binding::new(1, STORAGE, C)];
-        let l_depth = pipeline::set_layout(device, &b_depth, "blur from depth set layout")?;
-        let l_image = pipeline::set_layout(device, &b_image, "blur image set layout")?;
-        let push = std::mem::size_of::<BlurPush>() as u32;
-        let layouts = [
-            pipeline::pipeline_layout(device, &[l_depth.raw], push, C, "blur from depth pipeline layout")?,
-            pipeline::pipeline_layout(device, &[l_image.raw], push, C, "blur image pipeline layout")?,
+        let push = (std::mem::size_of::<BlurPush>() as u32, C);
+        // Depth to horizontal, then horizontal to vertical.
+        let sets = [
+            BoundSet::new(
+                device,
+                &[
+                    (bl::SRC_DEPTH, Descriptor::sampled(&targets.depth)),
+                    (bl::DST, Descriptor::storage(&horizontal)),
+                ],
+                push,
+                "blur from depth",
+            )?,
+            BoundSet::new(
+                device,
+                &[
+                    (bl::SRC, Descriptor::storage(&horizontal)),
+                    (bl::DST, Descriptor::storage(&vertical)),
+                ],
+                push,
+                "blur image",
+            )?,
         ];
-        let sets = DescriptorSets::new(device, &[(&l_depth, &b_depth), (&l_image, &b_image)], "blur")?;
-        let g = vk::ImageLayout::GENERAL;
-        DescriptorWrites::default()
-            .image(sets.sets[0], 0, SAMPLED, targets.depth.view, DEPTH_READ)
-            .image(sets.sets[0], 1, STORAGE, horizontal.view, g)
-            .image(sets.sets[1], 0, STORAGE, horizontal.view, g)
-            .image(sets.sets[1], 1, STORAGE, vertical.view, g)
-            .submit(device);
+        let msaa = targets.multisampled();
         Ok(Self {
             from_depth: pipeline::compute_pipeline(
                 device,
-                &layouts[0],
-                shaders::variant(
-                    "blur",
-                    &shaders::features(&[("FROM_DEPTH", true), ("MSAA", targets.multisampled())]),
-                ),
+                &sets[0].layout,
+                shaders::variant("blur", &shaders::features(&[("FROM_DEPTH", true), ("MSAA", msaa)])),
+                0,
                 "blur from depth pipeline",
             )?,
             from_image: pipeline::compute_pipeline(
                 device,
-                &layouts[1],
+                &sets[1].layout,
                 shaders::variant("blur", &[]),
+                0,
                 "blur image pipeline",
             )?,
-            layouts,
             sets,
-            _set_layouts: [l_depth, l_image],
             horizontal,
             vertical,
             settings,
@@ -246,8 +228,7 @@ impl Blur {
         let passes = [
             (
                 &self.from_depth,
-                &self.layouts[0],
-                0usize,
+                &self.sets[0],
                 (&targets.depth, Access::ComputeSampled),
                 &self.horizontal,
                 [1, 0],
@@ -255,23 +236,22 @@ impl Blur {
             ),
             (
                 &self.from_image,
-                &self.layouts[1],
-                1usize,
+                &self.sets[1],
                 (&self.horizontal, Access::ComputeStorageRead),
                 &self.vertical,
                 [0, 1],
                 "blur y",
             ),
         ];
-        for (pipe, layout, set, (src, read), dst, axis, name) in passes {
+        for (pipe, bound, (src, read), dst, axis, name) in passes {
             push.axis = axis;
             timer.dispatch(ctx.cmd, name, || {
                 ctx.transition(src, read);
                 ctx.overwrite(dst, Access::ComputeStorageWrite);
                 ctx.dispatch(
                     pipe,
-                    layout,
-                    &self.sets.sets[set..=set],
+                    &bound.layout,
+                    &bound.sets.sets,
                     bytemuck::bytes_of(&push),
                     [gx, gy, 1],
                 )

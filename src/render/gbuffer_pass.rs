@@ -8,15 +8,19 @@ use std::sync::Arc;
 use ash::vk;
 
 use crate::gpu::barrier::Access;
-use crate::gpu::handles::{DescriptorSetLayout, Framebuffer, Pipeline, PipelineLayout};
-use crate::gpu::pipeline::{self, Binding, DescriptorSets, DescriptorWrites, FixedState, GraphicsShaders};
+use crate::gpu::commands::CommandContext;
+use crate::gpu::handles::{Framebuffer, Pipeline, PipelineLayout};
+use crate::gpu::pipeline::{FixedState, GraphicsShaders};
 use crate::gpu::render_pass::{Attachment, ClearedPass};
 use crate::gpu::{Buffer, Device, GpuError};
 use crate::scene::Scene;
 use crate::shaders;
 use crate::shading::ShadingModel;
 
+use super::bound_set::{BoundSet, Descriptor};
 use super::geometry::Geometry;
+use super::interface::gbuffer as gb;
+use super::interface::Slot;
 use super::gpu_types::ObjectPush;
 use super::image_array::ImageArray;
 use super::object_feed::ObjectFeedBuffers;
@@ -29,9 +33,7 @@ pub struct GBufferPass {
     framebuffer: Framebuffer,
     /// One pipeline per shading model the scene uses, in model order.
     pipelines: Vec<(ShadingModel, Pipeline)>,
-    layout: PipelineLayout,
-    sets: DescriptorSets,
-    _set_layout: DescriptorSetLayout,
+    bound: BoundSet,
     extent: [u32; 2],
     clear_depth: f32,
     device: Arc<Device>,
@@ -57,6 +59,8 @@ pub struct GBufferFeatures<'a> {
     pub images: Option<&'a ImageArray>,
     /// Contour parameters per object, where some object draws contours.
     pub contours: Option<&'a Buffer>,
+    /// What the slots of absent resources are bound to.
+    pub placeholders: &'a Placeholders,
 }
 
 /// The objects of a frame in drawing order: grouped by shading model, so
@@ -79,6 +83,75 @@ pub fn draw_order(models: &[ShadingModel]) -> Vec<u32> {
     order
 }
 
+/// What a binding of the G-buffer shaders that the scene does not use is
+/// bound to: the code that would read it is specialized away, but the
+/// layout still has the slot.
+pub struct Placeholders {
+    /// One texel, one layer: stands in for the transfer and image arrays.
+    pub array: TransferArray,
+    /// Stands in for the curve, texture-record and contour buffers.
+    pub buffer: Buffer,
+}
+
+impl Placeholders {
+    pub fn new(device: &Arc<Device>, ctx: &CommandContext) -> Result<Self, GpuError> {
+        Ok(Self {
+            array: TransferArray::new(device, ctx, &[vec![0.0]], 1, 1)?,
+            buffer: Buffer::with_data(
+                device,
+                &[0u8; 64],
+                vk::BufferUsageFlags::STORAGE_BUFFER,
+                "unused G-buffer storage placeholder",
+            )?,
+        })
+    }
+}
+
+/// The specialization word of the pipeline that draws `model`'s objects.
+fn spec_word(model: ShadingModel, features: &GBufferFeatures) -> u32 {
+    let model_bits = match model {
+        ShadingModel::Gradient => gb::MODEL_GRADIENT,
+        ShadingModel::Phong => gb::MODEL_PHONG,
+        ShadingModel::Cel => gb::MODEL_CEL,
+        ShadingModel::Gooch => gb::MODEL_GOOCH,
+    };
+    [
+        (features.transfer.is_some(), gb::SPEC_TRANSFER),
+        (features.curves.is_some(), gb::SPEC_CURVES),
+        (features.images.is_some(), gb::SPEC_TEXTURE),
+        (features.contours.is_some(), gb::SPEC_CONTOURS),
+        (features.paper_listing, gb::SPEC_PAPER_LISTING),
+    ]
+    .iter()
+    .filter(|(on, _)| *on)
+    .fold(model_bits, |word, (_, bit)| word | bit)
+}
+
+/// Every slot the G-buffer shaders declare, bound to the scene's resource
+/// or its placeholder; the records only where objects are fed indirectly.
+fn resources(camera: &Buffer, f: &GBufferFeatures) -> Vec<(Slot, Descriptor)> {
+    let p = f.placeholders;
+    let transfer = f.transfer.unwrap_or(&p.array);
+    let (image, image_sampler, texture_records) = match f.images {
+        Some(i) => (&i.image, &i.sampler, &i.records),
+        None => (&p.array.image, &p.array.sampler, &p.buffer),
+    };
+    let mut r = vec![
+        (gb::CAMERA, Descriptor::buffer(camera)),
+        (gb::TRANSFER_ARRAY, Descriptor::sampled(&transfer.image)),
+        (gb::TRANSFER_SAMPLER, Descriptor::sampler(&transfer.sampler)),
+        (gb::CURVES, Descriptor::buffer(f.curves.unwrap_or(&p.buffer))),
+        (gb::IMAGE_TEXTURE, Descriptor::sampled(image)),
+        (gb::IMAGE_SAMPLER, Descriptor::sampler(image_sampler)),
+        (gb::TEXTURE_RECORDS, Descriptor::buffer(texture_records)),
+        (gb::CONTOURS, Descriptor::buffer(f.contours.unwrap_or(&p.buffer))),
+    ];
+    if let Some(records) = f.records {
+        r.push((gb::RECORDS, Descriptor::buffer(records)));
+    }
+    r
+}
+
 impl GBufferPass {
     pub fn new(
         device: &Arc<Device>,
@@ -86,164 +159,33 @@ impl GBufferPass {
         camera: &Buffer,
         features: &GBufferFeatures,
     ) -> Result<Self, GpuError> {
-        let (transfer, curves, paper_listing, depth) = (
-            features.transfer,
-            features.curves,
-            features.paper_listing,
-            features.depth,
-        );
-        let normals = targets.normal.is_some() && !targets.packed_normals();
         let pass = create_render_pass(device, targets)?;
         let framebuffer = pass.framebuffer(device, &targets.attachments(), targets.extent, "gbuffer framebuffer")?;
-
-        let mut bindings = vec![Binding::new(0, vk::DescriptorType::UNIFORM_BUFFER, PUSH_STAGES)];
-        if transfer.is_some() {
-            bindings.push(Binding::new(
-                1,
-                vk::DescriptorType::SAMPLED_IMAGE,
-                vk::ShaderStageFlags::FRAGMENT,
-            ));
-            bindings.push(Binding::new(
-                2,
-                vk::DescriptorType::SAMPLER,
-                vk::ShaderStageFlags::FRAGMENT,
-            ));
-        }
-        if curves.is_some() {
-            bindings.push(Binding::new(
-                3,
-                vk::DescriptorType::STORAGE_BUFFER,
-                vk::ShaderStageFlags::FRAGMENT,
-            ));
-        }
         let indirect = features.records.is_some();
-        if indirect {
-            bindings.push(Binding::new(
-                4,
-                vk::DescriptorType::STORAGE_BUFFER,
-                vk::ShaderStageFlags::VERTEX,
-            ));
-        }
-        if features.images.is_some() {
-            bindings.push(Binding::new(
-                5,
-                vk::DescriptorType::SAMPLED_IMAGE,
-                vk::ShaderStageFlags::FRAGMENT,
-            ));
-            bindings.push(Binding::new(
-                6,
-                vk::DescriptorType::SAMPLER,
-                vk::ShaderStageFlags::FRAGMENT,
-            ));
-            bindings.push(Binding::new(
-                7,
-                vk::DescriptorType::STORAGE_BUFFER,
-                vk::ShaderStageFlags::FRAGMENT,
-            ));
-        }
-        if features.contours.is_some() {
-            bindings.push(Binding::new(
-                8,
-                vk::DescriptorType::STORAGE_BUFFER,
-                vk::ShaderStageFlags::FRAGMENT,
-            ));
-        }
-        let set_layout = pipeline::set_layout(device, &bindings, "gbuffer set layout")?;
-        let push_bytes = if indirect {
-            0
-        } else {
-            std::mem::size_of::<ObjectPush>() as u32
-        };
-        let layout = pipeline::pipeline_layout(
-            device,
-            &[set_layout.raw],
-            push_bytes,
-            PUSH_STAGES,
-            "gbuffer pipeline layout",
-        )?;
-        let sets = DescriptorSets::new(device, &[(&set_layout, &bindings)], "gbuffer")?;
-        let set = sets.sets[0];
-        let mut writes = DescriptorWrites::default().buffer(set, 0, vk::DescriptorType::UNIFORM_BUFFER, camera.raw);
-        if let Some(t) = transfer {
-            writes = writes
-                .image(
-                    set,
-                    1,
-                    vk::DescriptorType::SAMPLED_IMAGE,
-                    t.image.view,
-                    vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
-                )
-                .sampler(set, 2, t.sampler.raw);
-        }
-        if let Some(c) = curves {
-            writes = writes.buffer(set, 3, vk::DescriptorType::STORAGE_BUFFER, c.raw);
-        }
-        if let Some(r) = features.records {
-            writes = writes.buffer(set, 4, vk::DescriptorType::STORAGE_BUFFER, r.raw);
-        }
-        if let Some(i) = features.images {
-            writes = writes
-                .image(
-                    set,
-                    5,
-                    vk::DescriptorType::SAMPLED_IMAGE,
-                    i.image.view,
-                    vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
-                )
-                .sampler(set, 6, i.sampler.raw)
-                .buffer(set, 7, vk::DescriptorType::STORAGE_BUFFER, i.records.raw);
-        }
-        if let Some(c) = features.contours {
-            writes = writes.buffer(set, 8, vk::DescriptorType::STORAGE_BUFFER, c.raw);
-        }
-        writes.submit(device);
-        // Gooch shading or a colour ramp (src/render/renderer.rs chose the
-        // target's format).
-        let color = targets.color();
+        // Fed indirectly, the records come from their buffer, not pushes.
+        let push_bytes = if indirect { 0 } else { std::mem::size_of::<ObjectPush>() as u32 };
+        let bound = BoundSet::new(device, &resources(camera, features), (push_bytes, PUSH_STAGES), "gbuffer")?;
+        let (vert, frag) = modules(targets, features);
         let mut pipelines = Vec::new();
         for &model in &features.models {
-            let mut defines = shaders::features(&[
-                ("TRANSFER", transfer.is_some()),
-                ("NORMALS", normals),
-                (
-                    "PACKED_NORMALS",
-                    targets.packed_normals() && targets.intensity.is_some(),
-                ),
-                ("PACKED_INTENSITY", targets.intensity.is_none()),
-                ("PAPER_LISTING", paper_listing),
-                ("ANALYTIC_CURVE", curves.is_some()),
-                ("COLOR", color),
-                ("INDIRECT", indirect),
-                ("TEXTURE", features.images.is_some()),
-                ("CONTOURS", features.contours.is_some()),
-            ]);
-            defines.extend(model.define());
-            let frag = shaders::variant("gbuffer_frag", &defines);
-            let name = format!("gbuffer {} pipeline", model.name());
-            let vert = shaders::variant(
-                "gbuffer_vert",
-                &shaders::features(&[("VERTEX_NORMALS", features.vertex_normals), ("INDIRECT", indirect)]),
-            );
             let shaders = GraphicsShaders {
                 vert,
                 frag,
                 // Positions, and normals where they are bound.
                 vec3_streams: if features.vertex_normals { 2 } else { 1 },
+                spec: spec_word(model, features),
             };
-            pipelines.push((
-                model,
-                create_pipeline(device, &pass, &layout, &shaders, targets, depth, &name)?,
-            ));
+            let name = format!("gbuffer {} pipeline", model.name());
+            let pipeline = create_pipeline(device, &pass, &bound.layout, &shaders, targets, features.depth, &name)?;
+            pipelines.push((model, pipeline));
         }
         Ok(Self {
             pass,
             framebuffer,
             pipelines,
-            layout,
-            sets,
-            _set_layout: set_layout,
+            bound,
             extent: targets.extent,
-            clear_depth: match depth {
+            clear_depth: match features.depth {
                 DepthConvention::Reverse => 0.0,
                 DepthConvention::Standard => 1.0,
             },
@@ -308,9 +250,9 @@ impl GBufferPass {
             d.raw.cmd_bind_descriptor_sets(
                 cmd,
                 vk::PipelineBindPoint::GRAPHICS,
-                self.layout.raw,
+                self.bound.layout.raw,
                 0,
-                &self.sets.sets,
+                &self.bound.sets.sets,
                 &[],
             );
             match &geometry.normals {
@@ -392,7 +334,7 @@ impl GBufferPass {
             // SAFETY: as above; the push range matches the pipeline layout.
             unsafe {
                 d.raw
-                    .cmd_push_constants(cmd, self.layout.raw, PUSH_STAGES, 0, bytemuck::bytes_of(push));
+                    .cmd_push_constants(cmd, self.bound.layout.raw, PUSH_STAGES, 0, bytemuck::bytes_of(push));
                 for draw in &obj.draws {
                     d.raw.cmd_draw_indexed(cmd, draw.index_count, 1, draw.first_index, 0, 0);
                 }
@@ -402,6 +344,32 @@ impl GBufferPass {
             }
         }
     }
+}
+
+/// The vertex and fragment variants for the targets (their count and
+/// formats) and the way objects are fed.
+fn modules(targets: &GBufferTargets, features: &GBufferFeatures) -> (&'static [u8], &'static [u8]) {
+    let indirect = features.records.is_some();
+    let frag = shaders::variant(
+        "gbuffer_frag",
+        &shaders::features(&[
+            ("NORMALS", targets.normal.is_some() && !targets.packed_normals()),
+            (
+                "PACKED_NORMALS",
+                targets.packed_normals() && targets.intensity.is_some(),
+            ),
+            ("PACKED_INTENSITY", targets.intensity.is_none()),
+            // Gooch shading or a colour ramp (src/render/renderer.rs chose
+            // the target's format).
+            ("COLOR", targets.color()),
+            ("INDIRECT", indirect),
+        ]),
+    );
+    let vert = shaders::variant(
+        "gbuffer_vert",
+        &shaders::features(&[("VERTEX_NORMALS", features.vertex_normals), ("INDIRECT", indirect)]),
+    );
+    (vert, frag)
 }
 
 /// Every target is cleared, then sampled by the enhancement and display

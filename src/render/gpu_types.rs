@@ -55,20 +55,13 @@ pub struct ObjectPush {
     pub curve_count: u32,
 }
 
-pub const TRANSFER_NONE: u32 = 0;
-pub const TRANSFER_TEXTURE: u32 = 1;
-pub const TRANSFER_GRAY: u32 = 2;
-pub const TRANSFER_ANALYTIC: u32 = 3;
-/// The layer holds the whole intensity, levels(ω(γ(p))).
-pub const BAKED_OMEGA: u32 = 4;
-/// γ(p) = p; the RGBA layer is a colour ramp applied to levels(ω(p)).
-pub const TRANSFER_RAMP: u32 = 5;
-/// The RGBA layer holds ramp(levels(ω(p))) whole.
-pub const BAKED_RAMP: u32 = 6;
-
-/// `formula` of [`ObjectPush`] and [`EvalPush`] (shaders/gradient.glsl).
-pub const OMEGA_CANONICAL: u32 = 0;
-pub const OMEGA_PAPER_LISTING: u32 = 1;
+/// `transfer` and `formula` of [`ObjectPush`] (and `formula` of
+/// [`EvalPush`]): defined once, with the shaders' copies generated from
+/// them.
+pub use super::interface::gbuffer::{
+    BAKED_OMEGA, BAKED_RAMP, OMEGA_CANONICAL, OMEGA_PAPER_LISTING, TRANSFER_ANALYTIC, TRANSFER_GRAY, TRANSFER_NONE,
+    TRANSFER_RAMP, TRANSFER_TEXTURE,
+};
 
 /// The GPU's code for `formula`.
 pub fn omega_formula(formula: Formula) -> u32 {

@@ -1,6 +1,7 @@
 //! The frame of the paper's Algorithm 1: G-buffer pass, enhancement pass,
 //! display pass, each in its own file, tied together by `renderer.rs`.
 
+pub mod bound_set;
 pub mod contours;
 pub mod display_pass;
 pub mod enhance_fused;
@@ -10,6 +11,7 @@ pub mod geometry;
 pub mod gpu_types;
 pub mod half;
 pub mod image_array;
+pub mod interface;
 pub mod object_feed;
 pub mod omega_probe;
 pub mod readback;

@@ -8,42 +8,25 @@ use std::sync::Arc;
 use ash::vk;
 
 use crate::gpu::commands::CommandContext;
-use crate::gpu::handles::{DescriptorSetLayout, Pipeline, PipelineLayout};
-use crate::gpu::pipeline::{self, Binding, DescriptorSets, DescriptorWrites};
+use crate::gpu::pipeline;
 use crate::gpu::{Buffer, BufferDesc, Device, GpuError};
 use crate::math::gradient::Formula;
 use crate::shaders;
 
+use super::bound_set::{BoundSet, Descriptor};
 use super::gpu_types::{omega_formula, EvalPush};
+use super::interface::omega_eval as oe;
 
 const C: vk::ShaderStageFlags = vk::ShaderStageFlags::COMPUTE;
-const SSBO: vk::DescriptorType = vk::DescriptorType::STORAGE_BUFFER;
 
 pub struct OmegaProbe {
-    pipeline: Pipeline,
-    layout: PipelineLayout,
-    set_layout: DescriptorSetLayout,
     ctx: CommandContext,
     device: Arc<Device>,
 }
 
 impl OmegaProbe {
     pub fn new(device: &Arc<Device>) -> Result<Self, GpuError> {
-        let bindings = [Binding::new(0, SSBO, C), Binding::new(1, SSBO, C)];
-        let set_layout = pipeline::set_layout(device, &bindings, "omega probe set layout")?;
-        let layout = pipeline::pipeline_layout(
-            device,
-            &[set_layout.raw],
-            std::mem::size_of::<EvalPush>() as u32,
-            C,
-            "omega probe pipeline layout",
-        )?;
-        let spirv = shaders::variant("omega_eval", &["PAPER_LISTING"]);
-        let pipeline = pipeline::compute_pipeline(device, &layout, spirv, "omega probe pipeline")?;
         Ok(Self {
-            pipeline,
-            layout,
-            set_layout,
             ctx: CommandContext::new(device, "omega probe")?,
             device: device.clone(),
         })
@@ -69,22 +52,37 @@ impl OmegaProbe {
             },
             "omega outputs",
         )?;
-        let bindings = [Binding::new(0, SSBO, C), Binding::new(1, SSBO, C)];
-        let sets = DescriptorSets::new(d, &[(&self.set_layout, &bindings)], "omega probe")?;
-        DescriptorWrites::default()
-            .buffer(sets.sets[0], 0, SSBO, input.raw)
-            .buffer(sets.sets[0], 1, SSBO, output.raw)
-            .submit(d);
+        let bound = BoundSet::new(
+            d,
+            &[
+                (oe::INPUTS, Descriptor::buffer(&input)),
+                (oe::OUTPUTS, Descriptor::buffer(&output)),
+            ],
+            (std::mem::size_of::<EvalPush>() as u32, C),
+            "omega probe",
+        )?;
+        // The listing's code exists in the pipeline only when asked for.
+        let spec = match formula {
+            Formula::PaperListing => oe::SPEC_PAPER_LISTING,
+            Formula::Canonical => 0,
+        };
+        let pipeline = pipeline::compute_pipeline(
+            d,
+            &bound.layout,
+            shaders::variant("omega_eval", &[]),
+            spec,
+            "omega probe pipeline",
+        )?;
         let push = EvalPush {
             count: inputs.len() as u32,
             formula: omega_formula(formula),
         };
         self.ctx.begin()?;
-        // Buffers and sets live until the wait below.
+        // Buffers, set and pipeline live until the wait below.
         self.ctx.dispatch(
-            &self.pipeline,
-            &self.layout,
-            &sets.sets,
+            &pipeline,
+            &bound.layout,
+            &bound.sets.sets,
             bytemuck::bytes_of(&push),
             [(inputs.len() as u32).div_ceil(64), 1, 1],
         );

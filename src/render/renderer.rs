@@ -20,7 +20,7 @@ use super::contours::{contour_records, ContourBuffer};
 use super::display_pass::{DisplayPass, Enhancement};
 use super::enhance_fused::{FusedEnhancement, FusedForm};
 use super::enhance_pass::{DepthFrame, EnhancePass};
-use super::gbuffer_pass::{draw_order, DrawList, GBufferFeatures, GBufferPass};
+use super::gbuffer_pass::{draw_order, DrawList, GBufferFeatures, GBufferPass, Placeholders};
 use super::geometry::Geometry;
 use super::gpu_types::{
     omega_formula, CameraUniform, ObjectPush, BAKED_OMEGA, BAKED_RAMP, TRANSFER_ANALYTIC, TRANSFER_GRAY, TRANSFER_NONE,
@@ -89,6 +89,8 @@ pub struct Renderer {
     origin: DVec3,
     targets: GBufferTargets,
     gbuffer: GBufferPass,
+    /// What the G-buffer binds where the scene lacks a resource.
+    _placeholders: Placeholders,
     /// The separate enhancement pass; `None` when it is off or fused.
     enhance: Option<EnhancePass>,
     /// The fused enhancement's settings, which the display pass computes.
@@ -342,6 +344,7 @@ impl Renderer {
             )?),
             false => None,
         };
+        let placeholders = Placeholders::new(device, &ctx)?;
         let gbuffer = GBufferPass::new(
             device,
             &targets,
@@ -356,6 +359,7 @@ impl Renderer {
                 records: feed.as_ref().map(|f| &f.records),
                 images: images.as_ref(),
                 contours: contours.as_ref().map(|c| &c.buffer),
+                placeholders: &placeholders,
             },
         )?;
         let enhance = match fused {
@@ -385,6 +389,7 @@ impl Renderer {
             origin,
             targets,
             gbuffer,
+            _placeholders: placeholders,
             enhance,
             fused,
             display,

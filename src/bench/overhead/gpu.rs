@@ -109,11 +109,13 @@ impl OverheadBench {
                 vert: shaders::variant("overhead_vert", defines),
                 frag: shaders::variant("overhead_frag", defines),
                 vec3_streams: 1,
+                spec: 0,
             };
             let floor = GraphicsShaders {
                 vert: shaders::variant("overhead_floor_vert", &[]),
                 frag: shaders::variant("overhead_floor_frag", &[]),
                 vec3_streams: 0,
+                spec: 0,
             };
             variants.push(Variant {
                 pipeline: create(&layout, way, format!("overhead {name} pipeline"))?,
