@@ -1,5 +1,5 @@
 //! The mutation fuzzer's engine, shared by `examples/fuzz` (timed
-//! campaigns) and `tests/fuzz_smoke.rs` (a bounded count in the suite).
+//! campaigns) and `tests/inputs/fuzz_smoke.rs` (a bounded count in the suite).
 //!
 //! Each case is a seeded mutation of a seed input (a shared model with its
 //! buffer, a style, a script): byte-level edits of one of its files, or

@@ -84,3 +84,29 @@ pub fn assert_clean_failure(o: &Output, needles: &[&str]) {
         assert!(e.contains(n), "stderr lacks {n:?}: {e}");
     }
 }
+
+/// The arguments that make this test binary run the one test `name`, a
+/// function of the module `module` (`module_path!()` there), alone: for a
+/// test that needs a process of its own. Checks that the binary lists that
+/// test, since a filter that matches nothing would run nothing and pass.
+pub fn self_test_args(module: &str, name: &str) -> Vec<String> {
+    // libtest names a test by its path without the crate (the binary).
+    let path = match module.split_once("::") {
+        Some((_, m)) => format!("{m}::{name}"),
+        None => name.to_owned(),
+    };
+    let exe = std::env::current_exe().expect("the test binary's path");
+    let list = Command::new(&exe)
+        .args([path.as_str(), "--exact", "--list"])
+        .output()
+        .expect("the test binary lists its tests");
+    let listed = String::from_utf8_lossy(&list.stdout);
+    assert!(
+        listed.lines().any(|l| l == format!("{path}: test")),
+        "{} has no test {path}:\n{listed}",
+        exe.display()
+    );
+    [path.as_str(), "--exact", "--nocapture", "--test-threads", "1"]
+        .map(String::from)
+        .to_vec()
+}

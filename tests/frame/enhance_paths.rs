@@ -4,15 +4,13 @@
 //! odd widths, one-pixel images, every blur window, edges or unsharp mask
 //! alone, a selection highlight, colour (Gooch) and 8-bit intensities.
 
-mod common;
-
 use projtex::app::{self, RenderJob, RenderReport};
 use projtex::render::settings::{EnhanceMethod, IntensityFormat, Selection, Tile};
 use projtex::scene::default_scene::default_scene;
 use projtex::shading::ShadingModel;
 use projtex::style::Style;
 
-use common::assert_validation_clean;
+use crate::common::assert_validation_clean;
 
 /// The image and the enhancement factor of one render.
 fn render(method: EnhanceMethod, look: &Look, extent: [u32; 2]) -> RenderReport {

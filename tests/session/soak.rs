@@ -3,11 +3,10 @@
 //! `PROJTEX_SOAK=N` sets both counts: 10,000 by default, as issue 11 asks
 //! (about a minute of frames on lavapipe); 2,000 when `CI` is set, to keep
 //! the suite short. The full run: `PROJTEX_SOAK=10000 cargo test --release
-//! --test soak -- --nocapture`.
-//! Both phases run in one test: RSS is per process, and a parallel test
-//! would disturb it.
-
-mod common;
+//! --test session soak:: -- --nocapture`.
+//! Both phases run in one test, in a child process of its own: RSS is per
+//! process, and the other tests of this binary, running in parallel in
+//! its process, would disturb it.
 
 use projtex::app::RenderJob;
 use projtex::interact::Session;
@@ -18,6 +17,8 @@ use projtex::style::Style;
 use serde_json::{json, Value};
 use std::path::Path;
 use std::time::Instant;
+
+use crate::common;
 
 /// RSS growth allowed after the warm-up: allocator slack and caches, not a
 /// per-frame or per-edit leak (10,000 × even 1 KB would be 10 MB).
@@ -60,8 +61,24 @@ fn replay(s: &mut Session, events: Vec<Value>) {
     projtex::script::run(s, &script, Path::new("unused.png")).unwrap();
 }
 
+/// Set in the child process that runs the soak.
+const CHILD_ENV: &str = "PROJTEX_SOAK_CHILD";
+
 #[test]
 fn frames_and_edits_do_not_grow_memory() {
+    if std::env::var_os(CHILD_ENV).is_none() {
+        let args = common::self_test_args(module_path!(), "frames_and_edits_do_not_grow_memory");
+        let o = std::process::Command::new(std::env::current_exe().unwrap())
+            .args(&args)
+            .env(CHILD_ENV, "1")
+            .output()
+            .expect("the soak's child process runs");
+        // Through the harness's capture: shown with --nocapture or on failure.
+        print!("{}", String::from_utf8_lossy(&o.stdout));
+        eprint!("{}", String::from_utf8_lossy(&o.stderr));
+        assert!(o.status.success(), "the soak failed in its child process: {}", o.status);
+        return;
+    }
     let n = count();
     // lavapipe and the allocator settle over the first few hundred frames
     // (RSS steps by about 6 MB once, then stays flat over 10,000 frames).

@@ -1,11 +1,9 @@
 //! The `projtex` binary as a user runs it: defaults, JSON, and clear errors
 //! (non-zero exit, the file or setting named, nothing already saved lost).
 
-mod common;
-
 use std::process::Command;
 
-use common::{assert_clean_failure, models_dir, projtex, stderr, temp_dir};
+use crate::common::{assert_clean_failure, models_dir, projtex, stderr, temp_dir};
 
 #[test]
 fn render_with_no_arguments_writes_the_default_scene() {

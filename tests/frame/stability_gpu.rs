@@ -2,8 +2,6 @@
 //! shader code itself at every grid input, and one rendered sweep image
 //! whose objects cover every (q, f, p) of the grid.
 
-mod common;
-
 use projtex::gpu::{Device, Instance};
 use projtex::math::gradient::Formula;
 use projtex::math::stability::{check, grid_inputs, grid_params, GridReport};

@@ -1,9 +1,7 @@
 //! Scene-wide settings (enhancement, colours) as session edits: one undo
 //! step each, and saved with the style.
 
-mod common;
-
-use common::temp_dir;
+use crate::common::temp_dir;
 use projtex::app::{self, RenderJob};
 use projtex::interact::Session;
 use projtex::style::Style;

@@ -3,8 +3,6 @@
 //! them through transitions and copies, and read-backs of every intensity
 //! format holding exactly one value per pixel.
 
-mod common;
-
 use ash::vk;
 use projtex::app::{self, RenderJob};
 use projtex::gpu::barrier::Access;
@@ -15,7 +13,7 @@ use projtex::scene::default_scene::default_scene;
 use projtex::shading::ShadingModel;
 use projtex::style::Style;
 
-use common::{assert_log_clean, assert_validation_clean};
+use crate::common::{assert_log_clean, assert_validation_clean};
 
 #[test]
 fn oversized_buffer_writes_are_errors() {

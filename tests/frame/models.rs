@@ -2,8 +2,6 @@
 //! and renders on lavapipe without validation messages, with most of its
 //! objects visible.
 
-mod common;
-
 use std::collections::HashSet;
 use std::path::Path;
 
@@ -11,7 +9,7 @@ use projtex::app::{self, RenderJob};
 use projtex::style::Style;
 use serde_json::json;
 
-use common::{assert_validation_clean, models_dir};
+use crate::common::{assert_validation_clean, models_dir};
 
 struct Expected {
     file: &'static str,

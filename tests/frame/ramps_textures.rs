@@ -2,8 +2,6 @@
 //! against its f64 reference, pixel by pixel, and absent from scenes that
 //! do not use it.
 
-mod common;
-
 use std::path::Path;
 
 use glam::{DQuat, DVec3};
@@ -15,7 +13,7 @@ use projtex::scene::Scene;
 use projtex::style::Style;
 use serde_json::{json, Value};
 
-use common::{assert_validation_clean, projtex, temp_dir};
+use crate::common::{self, assert_validation_clean, projtex, temp_dir};
 
 fn job(extent: [u32; 2]) -> RenderJob {
     RenderJob {
@@ -36,7 +34,7 @@ fn ramp_style(space: &str, q: f64) -> Value {
 
 /// Largest channel error of the output image against the f64 reference
 /// colour, over pixels whose reference range over p ± 1e-5 is taken into
-/// account (as tests/gpu_frame.rs does for gray), and the pixels compared.
+/// account (as gpu_frame.rs does for gray), and the pixels compared.
 fn ramp_error(r: &RenderReport) -> (f64, usize) {
     let g = r.gbuffer.as_ref().expect("read back");
     let un = r.camera.unprojector(r.origin, g.extent);

@@ -5,8 +5,6 @@
 //! [0, 1]: the intensity is the coordinate) must match the f64 reference
 //! within 1/255 of the gradient's span.
 
-mod common;
-
 use glam::{DAffine3, DVec3};
 use projtex::app::{self, RenderJob, RenderReport};
 use projtex::math::projector::{extent_along, Projector};
@@ -17,7 +15,7 @@ use projtex::scene::Scene;
 use projtex::style::Style;
 use serde_json::json;
 
-use common::assert_validation_clean;
+use crate::common::assert_validation_clean;
 
 fn box_scene(size: DVec3, offset: DVec3) -> Scene {
     let mut b = SceneBuilder::new("box");

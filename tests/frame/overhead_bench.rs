@@ -3,12 +3,12 @@
 //! renders the same image, the floors render nothing, and the sweep reports
 //! finite costs. No timing is asserted.
 
-mod common;
-
 use std::collections::HashSet;
 
 use projtex::bench::overhead::{configs, sweep, Config, OverheadBench, Strategy, Sweep, Workload};
 use projtex::gpu::{Device, Instance};
+
+use crate::common;
 
 const EXTENT: [u32; 2] = [64, 64];
 const TRIANGLES: u32 = 2_000;

@@ -3,11 +3,9 @@
 //! fails naming the event; and the scripts in docs/scripts reproduce the
 //! images docs/interaction.md shows.
 
-mod common;
-
 use std::path::PathBuf;
 
-use common::{assert_clean_failure, projtex, stderr, temp_dir};
+use crate::common::{assert_clean_failure, projtex, stderr, temp_dir};
 
 #[test]
 fn a_script_replays_writes_its_outputs_and_is_validation_clean() {

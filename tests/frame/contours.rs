@@ -3,8 +3,6 @@
 //! of contour lines measured in the read-back image, the contour variant
 //! and buffer only where a style draws contours, and the legend.
 
-mod common;
-
 use glam::DVec3;
 use projtex::app::{self, RenderJob, RenderReport};
 use projtex::camera::{Camera, DepthConvention};
@@ -13,7 +11,7 @@ use projtex::scene::Scene;
 use projtex::style::Style;
 use serde_json::{json, Value};
 
-use common::{assert_validation_clean, compare_with_reference};
+use crate::common::{assert_validation_clean, compare_with_reference};
 
 /// A 2 × 1.2 plane through the origin, its long axis along x turned by
 /// `tilt` degrees about y (away from a camera on +z).

@@ -2,11 +2,9 @@
 //! into its parts again, and segments are objects the CLI, the JSON and
 //! styles see.
 
-mod common;
-
 use projtex::bench::segment::{engine_recovery, GOAL_RECOVERED};
 
-use common::{assert_clean_failure, models_dir, projtex, stderr, temp_dir};
+use crate::common::{assert_clean_failure, models_dir, projtex, stderr, temp_dir};
 
 /// The engine's 67 parts merged into one mesh and segmented by
 /// `components`. The goal is 90 % recovered exactly; measured: 58 of 67

@@ -4,8 +4,6 @@
 //! produce; gradient edits that upload at most one transfer layer; undo,
 //! redo and the saved style's round trip; and the images.
 
-mod common;
-
 use glam::{DVec2, DVec3};
 use projtex::app::RenderJob;
 use projtex::interact::camera_control::pixel_ray;
@@ -23,6 +21,8 @@ use projtex::style::Style;
 use projtex::transfer::{Interpolation, TransferFn};
 use serde_json::{json, Value};
 use std::path::Path;
+
+use crate::common;
 
 const EXTENT: [u32; 2] = [320, 240];
 

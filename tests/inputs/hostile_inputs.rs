@@ -3,15 +3,13 @@
 //! A case that used to panic, hang or read outside the model's folder must
 //! now give a clean error naming the file and the offending key or URI.
 
-mod common;
-
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use base64::Engine as _;
 use serde_json::{json, Value};
 
-use common::{assert_clean_failure, projtex, stderr, temp_dir};
+use crate::common::{assert_clean_failure, projtex, stderr, temp_dir};
 
 /// A glTF document under construction: one binary buffer with views and
 /// accessors appended as needed.

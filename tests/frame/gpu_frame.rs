@@ -2,15 +2,13 @@
 //! the f64 reference, the enhancement pass on and off, the transfer array,
 //! the highlight, and the validation canary.
 
-mod common;
-
 use projtex::app::{self, RenderJob, RenderReport};
 use projtex::render::settings::Selection;
 use projtex::scene::default_scene::default_scene;
 use projtex::style::Style;
 use serde_json::json;
 
-use common::{assert_validation_clean, compare_with_reference};
+use crate::common::{assert_validation_clean, compare_with_reference};
 
 fn job(extent: [u32; 2]) -> RenderJob {
     RenderJob {

@@ -3,8 +3,6 @@
 //! tilted planes at scene scales from 1e-3 to 1e5 on which the depth edges
 //! and the unsharp mask (in linear depth) must find nothing.
 
-mod common;
-
 use glam::{DQuat, DVec3};
 use projtex::app::{self, RenderJob, RenderReport};
 use projtex::camera::DepthConvention;
@@ -14,7 +12,7 @@ use projtex::scene::default_scene::default_scene;
 use projtex::scene::Scene;
 use projtex::style::Style;
 
-use common::{assert_validation_clean, compare_with_reference};
+use crate::common::{assert_validation_clean, compare_with_reference};
 
 /// 3σ of the default unsharp mask, in pixels.
 const BORDER: i64 = 9;

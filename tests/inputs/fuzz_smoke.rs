@@ -3,16 +3,16 @@
 //! test binary, re-run with one case) under a time limit and a memory cap.
 //! The timed campaigns are `cargo run --release --example fuzz -- --seconds N`.
 
-#[path = "../examples/fuzz/engine.rs"]
+#[path = "../../examples/fuzz/engine.rs"]
 mod engine;
-
-mod common;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Duration;
 
 use engine::Kind;
+
+use crate::common;
 
 const CHILD_ENV: &str = "PROJTEX_FUZZ_CASE";
 const MEMORY_CAP: u64 = 8 << 30;
@@ -35,9 +35,10 @@ fn run(kind: Kind, count: u64) {
     let seeds = engine::seeds(kind, &repo, models.as_deref());
     assert!(!seeds.is_empty(), "no {} seeds", kind.name());
     let exe = std::env::current_exe().unwrap();
+    let args = common::self_test_args(module_path!(), "fuzz_child");
     let child = |k: Kind, p: &Path| {
         let mut c = Command::new(&exe);
-        c.args(["fuzz_child", "--exact", "--nocapture", "--test-threads", "1"]);
+        c.args(&args);
         c.env(CHILD_ENV, format!("{}\t{}", k.name(), p.display()));
         c.env("RUST_LOG", "off");
         c

@@ -1,7 +1,7 @@
 //! The shader build names the file and line of an error, also inside an
 //! included file, and expands includes.
 
-#[path = "../build/shader_compiler.rs"]
+#[path = "../../build/shader_compiler.rs"]
 #[allow(dead_code)]
 mod shader_compiler;
 

@@ -8,8 +8,6 @@
 //! horizon, so one plane alone cannot show 1e-3 and 1e5 in one image; the
 //! near part supplies the near end.
 
-mod common;
-
 use glam::{DAffine3, DVec3};
 use projtex::app::{self, RenderJob, RenderReport};
 use projtex::camera::{Camera, DepthConvention};
@@ -19,7 +17,7 @@ use projtex::scene::shapes::cuboid;
 use projtex::scene::Scene;
 use projtex::style::Style;
 
-use common::assert_validation_clean;
+use crate::common::assert_validation_clean;
 
 const FAR: f64 = 1e5;
 const NEAR_PLANE_START: f64 = 500.0;
