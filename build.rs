@@ -9,7 +9,7 @@
 //! The GLSL headers of src/render/interface.rs are written to OUT_DIR first
 //! and found by `#include` after `shaders/`. `#include` handling and error
 //! locations live in build/shader_compiler.rs. spirv-val runs over every
-//! module in a test (tests/frame/shader_modules.rs), not here.
+//! module in a unit test (src/shaders.rs), not on every build.
 
 #[allow(dead_code)] // compile() is for the tests that include this file
 #[path = "build/shader_compiler.rs"]

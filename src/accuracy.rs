@@ -79,7 +79,7 @@ pub fn compare_gbuffer(r: &ReferenceFrame, delta: f64) -> Comparison {
                 // Normal-based models need the surface normal, which a
                 // position reconstructed from depth does not give; contour
                 // lines need screen-space derivatives (their own test,
-                // tests/contours.rs, measures them).
+                // tests/frame/contours.rs, measures them).
                 c.other_models += 1;
                 continue;
             }

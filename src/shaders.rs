@@ -86,4 +86,43 @@ mod tests {
         assert!(modules <= 160, "{modules} modules");
         assert!(bytes <= 4 << 20, "{bytes} bytes of SPIR-V");
     }
+
+    /// naga's own validator lets some invalid SPIR-V through; spirv-val
+    /// (Debian's spirv-tools, installed in CI) does not. Off PATH it is
+    /// skipped with a message, except in CI.
+    #[test]
+    fn every_module_passes_spirv_val() {
+        let on_path = std::env::var_os("PATH")
+            .map(|paths| std::env::split_paths(&paths).any(|p| p.join("spirv-val").is_file()))
+            .unwrap_or(false);
+        if !on_path {
+            assert!(std::env::var_os("CI").is_none(), "CI needs spirv-val (spirv-tools)");
+            eprintln!("spirv-val is not on PATH: the SPIR-V modules are not validated");
+            return;
+        }
+        let dir = std::env::temp_dir().join(format!("projtex-spirv-val-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut failures = Vec::new();
+        for p in super::programs() {
+            for (k, (defines, module)) in p.variants.iter().enumerate() {
+                let path = dir.join(format!("{}_{k}.spv", p.name));
+                std::fs::write(&path, module).unwrap();
+                let o = std::process::Command::new("spirv-val")
+                    .args(["--target-env", "vulkan1.2"])
+                    .arg(&path)
+                    .output()
+                    .expect("spirv-val runs");
+                if !o.status.success() {
+                    failures.push(format!(
+                        "{} {defines:?}: {}{}",
+                        p.name,
+                        String::from_utf8_lossy(&o.stdout),
+                        String::from_utf8_lossy(&o.stderr)
+                    ));
+                }
+            }
+        }
+        std::fs::remove_dir_all(&dir).ok();
+        assert!(failures.is_empty(), "spirv-val rejects:\n{}", failures.join("\n"));
+    }
 }

@@ -14,7 +14,7 @@
 //! ```
 //!
 //! for a small constant C (measured by the metric stability grid:
-//! `tests/stability_cpu.rs`, `metric_grid_*`). Contour lines move by e of a
+//! `tests/inputs/stability_cpu.rs`, `metric_grid_*`). Contour lines move by e of a
 //! band; beyond [`MAX_BAND_ERROR`] they visibly wobble and the bands turn
 //! to noise, so such a band length is refused rather than rendered.
 

@@ -67,7 +67,7 @@ impl Tile {
 }
 
 /// How the enhancement pass is computed where the style turns it on. All
-/// give the same image (tests/enhance_paths.rs).
+/// give the same image (tests/frame/enhance_paths.rs).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum EnhanceMethod {
     /// The edge test, the vertical blur and the display composite in one
