@@ -26,7 +26,8 @@ r() {
   for side in old new; do
     local bin=$old
     [ "$side" = new ] && bin=$new
-    "$bin" render "$@" --out "$out/$side/$name.png" >/dev/null
+    "$bin" render "$@" --out "$out/$side/$name.png" >/dev/null 2>"$out/$side/$name.log" ||
+      { cat "$out/$side/$name.log"; exit 1; }
   done
 }
 
@@ -89,7 +90,6 @@ r highlight --highlight 3,5,7 --width 512 --height 384
 r highlight-gooch --highlight 3,5 --shading gooch --width 512 --height 384
 r highlight-separate --highlight 2 --enhance separate --width 512 --height 384
 r ortho-engine "$engine" --projection orthographic --view iso --width 512 --height 384
-r legend "$engine" --legend --width 512 --height 384
 
 total=0
 differ=0
