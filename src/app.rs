@@ -7,7 +7,6 @@ use std::sync::Arc;
 use anyhow::{Context, Result};
 use serde_json::{json, Value};
 
-use crate::bench::measure::FrameSeries;
 use crate::camera::{Camera, Orbit};
 use crate::framing::{ProjectionKind, ViewSpec};
 use crate::gpu::{Device, Instance, ValidationLog};
@@ -18,6 +17,7 @@ use crate::render::{FrameRequest, PassTiming, RenderSettings, Renderer};
 use crate::scene::segment::{self, Mode};
 use crate::scene::{default_scene::default_scene, gltf, Scene};
 use crate::style::Style;
+use crate::timing::FrameSeries;
 
 /// Loads a glTF file, or the built-in assembly when `path` is `None`.
 pub fn load_scene(path: Option<&Path>) -> Result<Scene> {

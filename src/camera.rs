@@ -12,6 +12,8 @@
 
 use glam::{DMat4, DVec3, DVec4};
 
+use crate::math::bounds::BoundingSphere;
+
 /// How depth is stored. Both keep a value affine in 1 / distance.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum DepthConvention {
@@ -114,27 +116,25 @@ impl Orbit {
     }
 }
 
-/// What a default framing needs of a scene: its bounding sphere, its up
-/// axis, and the points that must be in view (every object box's corners).
-#[derive(Clone, Debug, PartialEq)]
-pub struct Bounds {
-    pub centre: DVec3,
-    pub radius: f64,
-    pub up: DVec3,
-    pub points: Vec<DVec3>,
-}
-
-/// The default view: the orbit's direction, distance fitted to the corners
-/// of every object's oriented box, then the orbit's zoom applied.
-pub fn default_camera(bounds: &Bounds, aspect: f64, orbit: Orbit) -> Camera {
-    default_camera_with_fov(bounds, aspect, orbit, DEFAULT_FOV_Y_DEG.to_radians())
+/// The default view of what `sphere` holds: the orbit's direction (its
+/// elevation measured from the plane normal to `up`), distance fitted to
+/// `points` (every object box's corners), then the orbit's zoom applied.
+pub fn default_camera(sphere: BoundingSphere, up: DVec3, points: &[DVec3], aspect: f64, orbit: Orbit) -> Camera {
+    default_camera_with_fov(sphere, up, points, aspect, orbit, DEFAULT_FOV_Y_DEG.to_radians())
 }
 
 /// [`default_camera`] with another vertical field of view (radians).
-pub fn default_camera_with_fov(bounds: &Bounds, aspect: f64, orbit: Orbit, fov_y: f64) -> Camera {
+pub fn default_camera_with_fov(
+    sphere: BoundingSphere,
+    up: DVec3,
+    points: &[DVec3],
+    aspect: f64,
+    orbit: Orbit,
+    fov_y: f64,
+) -> Camera {
     let unzoomed = Orbit { zoom: 1.0, ..orbit };
-    let mut cam = Camera::framing_with_fov(bounds.centre, bounds.radius, bounds.up, aspect, unzoomed, fov_y)
-        .fit_points(&bounds.points, aspect);
+    let mut cam =
+        Camera::framing_with_fov(sphere.centre, sphere.radius, up, aspect, unzoomed, fov_y).fit_points(points, aspect);
     if orbit.zoom != 1.0 {
         let dist = (cam.eye - cam.target).length();
         let new_dist = dist / orbit.zoom;

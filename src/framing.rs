@@ -6,7 +6,8 @@
 
 use glam::DVec3;
 
-use crate::camera::{default_camera_with_fov, scene_frame, Bounds, Camera, DepthConvention, Orbit, Projection};
+use crate::camera::{default_camera_with_fov, scene_frame, Camera, DepthConvention, Orbit, Projection};
+use crate::scene::Bounds;
 
 /// The standard views of technical drawing, in the scene's frame (glTF:
 /// +Y up, the front view looks along −Z).
@@ -193,7 +194,7 @@ impl ViewSpec {
     /// The camera this view gives for a scene and an image aspect.
     pub fn camera(&self, bounds: &Bounds, aspect: f64, depth: DepthConvention) -> Camera {
         let fov_y = self.fov_y_deg.to_radians();
-        let fitted = || default_camera_with_fov(bounds, aspect, self.orbit, fov_y);
+        let fitted = || default_camera_with_fov(bounds.sphere, bounds.up, &bounds.points, aspect, self.orbit, fov_y);
         let mut c = match (self.projection, self.target) {
             (ProjectionKind::Perspective, None) => {
                 // Exactly today's default framing, near plane included.
@@ -207,7 +208,7 @@ impl ViewSpec {
                 };
                 let mut c = Camera {
                     projection: Projection::Orthographic { height: 1.0 },
-                    ..default_camera_with_fov(bounds, aspect, unzoomed, fov_y)
+                    ..default_camera_with_fov(bounds.sphere, bounds.up, &bounds.points, aspect, unzoomed, fov_y)
                 }
                 .fit_points(&bounds.points, aspect);
                 if let Projection::Orthographic { height } = c.projection {
@@ -227,7 +228,7 @@ impl ViewSpec {
             c.projection = Projection::Orthographic { height: h };
         }
         c.depth = depth;
-        c.clip_to_sphere(bounds.centre, bounds.radius);
+        c.clip_to_sphere(bounds.sphere.centre, bounds.sphere.radius);
         c
     }
 
@@ -246,7 +247,9 @@ impl ViewSpec {
             false => dir.dot(side).atan2(dir.dot(front)).to_degrees(),
         };
         let fitted = default_camera_with_fov(
-            bounds,
+            bounds.sphere,
+            bounds.up,
+            &bounds.points,
             aspect,
             Orbit {
                 azimuth_deg,
@@ -277,6 +280,7 @@ impl ViewSpec {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math::bounds::BoundingSphere;
 
     fn bounds() -> Bounds {
         let points: Vec<DVec3> = (0..8)
@@ -286,8 +290,10 @@ mod tests {
             })
             .collect();
         Bounds {
-            centre: DVec3::new(1e3, -5.0, 2.0),
-            radius: DVec3::new(3.0, 1.0, 2.0).length(),
+            sphere: BoundingSphere {
+                centre: DVec3::new(1e3, -5.0, 2.0),
+                radius: DVec3::new(3.0, 1.0, 2.0).length(),
+            },
             up: DVec3::Y,
             points,
         }
@@ -386,13 +392,13 @@ mod tests {
             };
             let c = spec.camera(&b, aspect, DepthConvention::Reverse);
             let again = ViewSpec::of_camera(&c, &b, aspect).camera(&b, aspect, DepthConvention::Reverse);
-            let scale = b.radius;
+            let scale = b.sphere.radius;
             assert!(close(c.eye, again.eye, 1e-12 * 1e3), "{c:?} {again:?}");
             assert!(close(c.target, again.target, 0.0));
             assert!((c.near - again.near).abs() < 1e-12 * scale && (c.far - again.far).abs() < 1e-12 * scale);
             assert!((c.frame_height() - again.frame_height()).abs() < 1e-12 * scale);
             // The f32 matrices the GPU gets are the same.
-            let m = |c: &Camera| c.view_projection(b.centre, aspect).as_mat4();
+            let m = |c: &Camera| c.view_projection(b.sphere.centre, aspect).as_mat4();
             assert_eq!(m(&c), m(&again));
         }
     }

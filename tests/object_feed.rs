@@ -56,7 +56,14 @@ fn renderer(device: &Arc<Device>, scene: &Scene, resolved: &Resolved, style: &St
 }
 
 fn image(r: &mut Renderer, scene: &Scene) -> image::RgbaImage {
-    let camera = default_camera(&scene.bounds(), EXTENT[0] as f64 / EXTENT[1] as f64, Orbit::default());
+    let bounds = scene.bounds();
+    let camera = default_camera(
+        bounds.sphere,
+        bounds.up,
+        &bounds.points,
+        EXTENT[0] as f64 / EXTENT[1] as f64,
+        Orbit::default(),
+    );
     let req = FrameRequest {
         output: true,
         ..FrameRequest::default()

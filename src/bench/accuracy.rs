@@ -441,7 +441,14 @@ fn reference(
     style.look.edges.enabled = false;
     style.look.unsharp.enabled = false;
     let resolved = style.resolve(scene)?;
-    let camera = default_camera(&scene.bounds(), extent[0] as f64 / extent[1] as f64, Orbit::default());
+    let bounds = scene.bounds();
+    let camera = default_camera(
+        bounds.sphere,
+        bounds.up,
+        &bounds.points,
+        extent[0] as f64 / extent[1] as f64,
+        Orbit::default(),
+    );
     let big = RenderSettings::new([extent[0] * SUPERSAMPLE, extent[1] * SUPERSAMPLE]);
     let mut r = Renderer::new(device, scene, &resolved, &style.look, big).context("the supersampled reference")?;
     let req = FrameRequest {

@@ -14,7 +14,7 @@ use anyhow::{Context, Result};
 use serde::Serialize;
 
 use super::datasets::generate;
-use super::measure::{median, progress};
+use super::measure::progress;
 use super::report;
 use super::shading::per_object_style;
 use crate::app::load_scene;
@@ -24,6 +24,7 @@ use crate::render::settings::ObjectFeed;
 use crate::render::{FrameRequest, RenderSettings, Renderer};
 use crate::scene::Scene;
 use crate::shading::ShadingModel;
+use crate::timing::median;
 
 #[derive(clap::Args, Debug, Clone)]
 pub struct Args {
@@ -88,7 +89,14 @@ struct Report<'a> {
 /// One scene's three renderers, interleaved.
 fn measure(device: &std::sync::Arc<Device>, scene: &Scene, args: &Args) -> Result<Vec<Row>> {
     let extent = [args.width, args.height];
-    let camera = default_camera(&scene.bounds(), extent[0] as f64 / extent[1] as f64, Orbit::default());
+    let bounds = scene.bounds();
+    let camera = default_camera(
+        bounds.sphere,
+        bounds.up,
+        &bounds.points,
+        extent[0] as f64 / extent[1] as f64,
+        Orbit::default(),
+    );
     let merged = scene.merged();
     let enhance = !args.no_enhance;
     let mut subjects = Vec::new();

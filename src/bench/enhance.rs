@@ -148,7 +148,14 @@ pub fn run(args: &Args) -> Result<()> {
     let device_name = format!("{} ({})", device.name, device.driver);
     let mut rows = Vec::new();
     for (scene, extent) in scenes(args)? {
-        let camera = default_camera(&scene.bounds(), extent[0] as f64 / extent[1] as f64, Orbit::default());
+        let bounds = scene.bounds();
+        let camera = default_camera(
+            bounds.sphere,
+            bounds.up,
+            &bounds.points,
+            extent[0] as f64 / extent[1] as f64,
+            Orbit::default(),
+        );
         let mut subjects = Vec::new();
         let mut images = Vec::new();
         for c in CANDIDATES {

@@ -121,7 +121,8 @@ pub fn run(args: &Args) -> Result<()> {
     let sets = datasets(args)?;
     let count = sets.len();
     for (d, scene) in sets.into_iter().enumerate() {
-        let camera = default_camera(&scene.bounds(), aspect, Orbit::default());
+        let bounds = scene.bounds();
+        let camera = default_camera(bounds.sphere, bounds.up, &bounds.points, aspect, Orbit::default());
         // (technique, enhance, scene, style, object feed) per configuration
         // of this dataset; "indirect" is the gradient drawn indirectly
         // whatever the object count (auto does so from its crossover).

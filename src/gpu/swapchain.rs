@@ -144,7 +144,8 @@ pub struct Swapchain {
 }
 
 impl Swapchain {
-    /// A swapchain of `window` pixels. `old`, when given, is the swapchain
+    /// A swapchain of `window` pixels, whose images are blitted to from
+    /// images of `blit_source` format. `old`, when given, is the swapchain
     /// this one replaces (it must be dropped after this returns, once the
     /// GPU is done with it). A mode the surface lacks falls back to FIFO
     /// with a warning. Zero size is an error: the caller skips minimised
@@ -154,6 +155,7 @@ impl Swapchain {
         surface: &Arc<Surface>,
         window: [u32; 2],
         mode: PresentMode,
+        blit_source: vk::Format,
         old: Option<&Swapchain>,
     ) -> Result<Self, GpuError> {
         let support = surface.support(device.physical)?;
@@ -175,7 +177,7 @@ impl Swapchain {
                 caps.supported_usage_flags
             )));
         }
-        check_blit(device, format.format)?;
+        check_blit(device, blit_source, format.format)?;
         let present_mode = if support.present_modes.contains(&mode.vk()) {
             mode.vk()
         } else {
@@ -313,13 +315,10 @@ pub fn color_range() -> vk::ImageSubresourceRange {
         .layer_count(1)
 }
 
-fn check_blit(device: &Device, format: vk::Format) -> Result<(), GpuError> {
+fn check_blit(device: &Device, source: vk::Format, target: vk::Format) -> Result<(), GpuError> {
     for (f, need) in [
-        (format, vk::FormatFeatureFlags::BLIT_DST),
-        (
-            crate::render::display_pass::OUTPUT_FORMAT,
-            vk::FormatFeatureFlags::BLIT_SRC,
-        ),
+        (target, vk::FormatFeatureFlags::BLIT_DST),
+        (source, vk::FormatFeatureFlags::BLIT_SRC),
     ] {
         // SAFETY: a plain query on a live physical device.
         let props = unsafe {

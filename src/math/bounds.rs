@@ -81,6 +81,13 @@ impl ObbMethod {
     }
 }
 
+/// A sphere that holds something: what a camera frames.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BoundingSphere {
+    pub centre: DVec3,
+    pub radius: f64,
+}
+
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Aabb {
     pub min: DVec3,

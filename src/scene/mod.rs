@@ -10,9 +10,18 @@ pub mod shapes;
 
 use glam::DVec3;
 
-use crate::math::bounds::{Aabb, Obb};
+use crate::math::bounds::{Aabb, BoundingSphere, Obb};
 
 pub use builder::SceneBuilder;
+
+/// What a default framing needs of a scene: its bounding sphere, its up
+/// axis, and the points that must be in view (every object box's corners).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Bounds {
+    pub sphere: BoundingSphere,
+    pub up: DVec3,
+    pub points: Vec<DVec3>,
+}
 
 /// One draw call: a range of the scene's index buffer (indices are absolute).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -139,10 +148,12 @@ impl Scene {
 
     /// What a default framing needs: the bounding sphere, the up axis and
     /// the corners of every object's oriented box.
-    pub fn bounds(&self) -> crate::camera::Bounds {
-        crate::camera::Bounds {
-            centre: self.aabb.centre(),
-            radius: self.radius(),
+    pub fn bounds(&self) -> Bounds {
+        Bounds {
+            sphere: BoundingSphere {
+                centre: self.aabb.centre(),
+                radius: self.radius(),
+            },
             up: self.up,
             points: self.objects.iter().flat_map(|o| o.obb.corners()).collect(),
         }

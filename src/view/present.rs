@@ -370,7 +370,9 @@ fn make_swapchain(
     if extent.width == 0 || extent.height == 0 {
         return Ok(None);
     }
-    Ok(Some(Swapchain::new(device, surface, window, mode, old)?))
+    // The renderer's output is what every frame blits from.
+    let source = crate::render::display_pass::OUTPUT_FORMAT;
+    Ok(Some(Swapchain::new(device, surface, window, mode, source, old)?))
 }
 
 /// Copies the scene image to the image area at equal size: NEAREST keeps

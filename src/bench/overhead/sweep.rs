@@ -8,8 +8,9 @@ use anyhow::{Context, Result};
 use indicatif::ProgressBar;
 
 use super::{configs, Config, OverheadBench, Sample, Workload};
-use crate::bench::measure::{self, median};
+use crate::bench::measure;
 use crate::gpu::Device;
+use crate::timing::median;
 
 /// What to sweep.
 #[derive(Clone, Debug)]
