@@ -6,6 +6,7 @@ use ash::vk;
 use gpu_allocator::vulkan::Allocation;
 use gpu_allocator::MemoryLocation;
 
+use super::error::fault;
 use super::{Device, GpuError, VkResultExt};
 
 #[derive(Clone, Copy, Debug)]
@@ -57,9 +58,12 @@ impl Buffer {
             .size(desc.size.max(4))
             .usage(desc.usage)
             .sharing_mode(vk::SharingMode::EXCLUSIVE);
-        // SAFETY: valid create info; the handle is owned right below.
+        fault::check("vkCreateBuffer")?;
+        // SAFETY: valid create info; `buffer` owns the handle right below.
         let raw = unsafe { device.raw.create_buffer(&info, None) }.call("vkCreateBuffer")?;
         device.lifetimes.created(1);
+        // From here every early return drops `buffer`, which destroys the
+        // buffer and frees its memory.
         let mut buffer = Self {
             raw,
             desc,
@@ -70,10 +74,15 @@ impl Buffer {
         device.set_name(raw, name);
         // SAFETY: `raw` is a live buffer of this device.
         let req = unsafe { device.raw.get_buffer_memory_requirements(raw) };
-        let alloc = device.allocate(name, req, desc.location, true)?;
+        let alloc = buffer
+            .allocation
+            .insert(device.allocate(name, req, desc.location, true)?);
+        // SAFETY: only bound below, with its offset; the drop destroys the
+        // buffer before it frees the allocation.
+        let (memory, offset) = (unsafe { alloc.memory() }, alloc.offset());
+        fault::check("vkBindBufferMemory")?;
         // SAFETY: fresh allocation that satisfies `req`; bound once.
-        unsafe { device.raw.bind_buffer_memory(raw, alloc.memory(), alloc.offset()) }.call("vkBindBufferMemory")?;
-        buffer.allocation = Some(alloc);
+        unsafe { device.raw.bind_buffer_memory(raw, memory, offset) }.call("vkBindBufferMemory")?;
         Ok(buffer)
     }
 

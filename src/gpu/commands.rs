@@ -5,6 +5,7 @@ use std::sync::Arc;
 use ash::vk;
 
 use super::barrier::{Access, Barrier, Contents};
+use super::error::fault;
 use super::handles::{CommandPool, Fence, Pipeline, PipelineLayout};
 use super::image::Image;
 use super::{Buffer, BufferDesc, Device, GpuError, VkResultExt};
@@ -23,19 +24,18 @@ impl CommandContext {
         let info = vk::CommandPoolCreateInfo::default()
             .queue_family_index(device.queue_family)
             .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
-        // SAFETY: valid create info; owned right away.
-        let pool = unsafe { device.raw.create_command_pool(&info, None) }.call("vkCreateCommandPool")?;
-        let pool = CommandPool::from_raw(device, pool, &format!("{name} pool"));
+        // SAFETY: valid create info of plain values.
+        let pool = unsafe { CommandPool::create(device, &info, &format!("{name} pool")) }?;
         let alloc = vk::CommandBufferAllocateInfo::default()
             .command_pool(pool.raw)
             .level(vk::CommandBufferLevel::PRIMARY)
             .command_buffer_count(1);
+        fault::check("vkAllocateCommandBuffers")?;
         // SAFETY: the pool is alive; the buffer is freed with the pool.
         let cmd = unsafe { device.raw.allocate_command_buffers(&alloc) }.call("vkAllocateCommandBuffers")?[0];
         device.set_name(cmd, name);
-        // SAFETY: valid create info; owned right away.
-        let fence = unsafe { device.raw.create_fence(&vk::FenceCreateInfo::default(), None) }.call("vkCreateFence")?;
-        let fence = Fence::from_raw(device, fence, &format!("{name} fence"));
+        // SAFETY: the default create info.
+        let fence = unsafe { Fence::create(device, &vk::FenceCreateInfo::default(), &format!("{name} fence")) }?;
         Ok(Self {
             cmd,
             fence,

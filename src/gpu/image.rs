@@ -8,6 +8,7 @@ use gpu_allocator::vulkan::Allocation;
 use gpu_allocator::MemoryLocation;
 
 use super::barrier::{Access, AccessState, Barrier, Contents};
+use super::error::fault;
 use super::{Device, GpuError, VkResultExt};
 
 /// The aspect a view of `format` shows: depth for the depth formats,
@@ -121,9 +122,12 @@ impl Image {
             .usage(desc.usage)
             .sharing_mode(vk::SharingMode::EXCLUSIVE)
             .initial_layout(vk::ImageLayout::UNDEFINED);
-        // SAFETY: valid create info; the handle is owned right below.
+        fault::check("vkCreateImage")?;
+        // SAFETY: valid create info; `image` owns the handle right below.
         let raw = unsafe { device.raw.create_image(&info, None) }.call("vkCreateImage")?;
         device.lifetimes.created(1);
+        // From here every early return drops `image`, which destroys what
+        // it holds so far: the image, its memory, its view.
         let mut image = Self {
             raw,
             view: vk::ImageView::null(),
@@ -137,10 +141,15 @@ impl Image {
         device.set_name(raw, name);
         // SAFETY: `raw` is a live image of this device.
         let req = unsafe { device.raw.get_image_memory_requirements(raw) };
-        let alloc = device.allocate(name, req, MemoryLocation::GpuOnly, false)?;
+        let alloc = image
+            .allocation
+            .insert(device.allocate(name, req, MemoryLocation::GpuOnly, false)?);
+        // SAFETY: only bound below, with its offset; the drop destroys the
+        // image before it frees the allocation.
+        let (memory, offset) = (unsafe { alloc.memory() }, alloc.offset());
+        fault::check("vkBindImageMemory")?;
         // SAFETY: fresh allocation satisfying `req`; bound once.
-        unsafe { device.raw.bind_image_memory(raw, alloc.memory(), alloc.offset()) }.call("vkBindImageMemory")?;
-        image.allocation = Some(alloc);
+        unsafe { device.raw.bind_image_memory(raw, memory, offset) }.call("vkBindImageMemory")?;
         let view_type = if desc.array_view {
             vk::ImageViewType::TYPE_2D_ARRAY
         } else {
@@ -151,6 +160,7 @@ impl Image {
             .view_type(view_type)
             .format(desc.format)
             .subresource_range(desc.subresource_range());
+        fault::check("vkCreateImageView")?;
         // SAFETY: the image is bound; the view is owned by `image` from here.
         image.view = unsafe { device.raw.create_image_view(&view_info, None) }.call("vkCreateImageView")?;
         device.lifetimes.created(1);

@@ -11,6 +11,8 @@ pub mod handles;
 pub mod image;
 pub mod instance;
 pub mod lifetime;
+#[cfg(test)]
+mod ownership_tests;
 pub mod pipeline;
 pub mod render_pass;
 pub mod surface;

@@ -5,6 +5,7 @@ use std::sync::Arc;
 
 use ash::vk;
 
+use super::error::fault;
 use super::handles::{DescriptorPool, DescriptorSetLayout, Pipeline, PipelineLayout, ShaderModule};
 use super::{Device, GpuError, VkResultExt};
 
@@ -44,9 +45,8 @@ pub fn set_layout(device: &Arc<Device>, bindings: &[Binding], name: &str) -> Res
         })
         .collect();
     let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&raw_bindings);
-    // SAFETY: valid create info; owned right away.
-    let raw = unsafe { device.raw.create_descriptor_set_layout(&info, None) }.call("vkCreateDescriptorSetLayout")?;
-    Ok(DescriptorSetLayout::from_raw(device, raw, name))
+    // SAFETY: valid create info whose bindings outlive the call.
+    unsafe { DescriptorSetLayout::create(device, &info, name) }
 }
 
 pub fn pipeline_layout(
@@ -63,9 +63,8 @@ pub fn pipeline_layout(
     let info = vk::PipelineLayoutCreateInfo::default()
         .set_layouts(set_layouts)
         .push_constant_ranges(if push_bytes > 0 { &ranges[..] } else { &[] });
-    // SAFETY: valid create info; owned right away.
-    let raw = unsafe { device.raw.create_pipeline_layout(&info, None) }.call("vkCreatePipelineLayout")?;
-    Ok(PipelineLayout::from_raw(device, raw, name))
+    // SAFETY: the set layouts are alive; the ranges outlive the call.
+    unsafe { PipelineLayout::create(device, &info, name) }
 }
 
 pub fn compute_pipeline(
@@ -119,13 +118,13 @@ impl DescriptorSets {
         let info = vk::DescriptorPoolCreateInfo::default()
             .max_sets(layouts.len() as u32)
             .pool_sizes(&sizes);
-        // SAFETY: valid create info; owned right away.
-        let raw = unsafe { device.raw.create_descriptor_pool(&info, None) }.call("vkCreateDescriptorPool")?;
-        let pool = DescriptorPool::from_raw(device, raw, &format!("{name} descriptor pool"));
+        // SAFETY: valid create info whose sizes outlive the call.
+        let pool = unsafe { DescriptorPool::create(device, &info, &format!("{name} descriptor pool")) }?;
         let raw_layouts: Vec<_> = layouts.iter().map(|(l, _)| l.raw).collect();
         let alloc = vk::DescriptorSetAllocateInfo::default()
             .descriptor_pool(pool.raw)
             .set_layouts(&raw_layouts);
+        fault::check("vkAllocateDescriptorSets")?;
         // SAFETY: the pool was sized for exactly these sets.
         let sets = unsafe { device.raw.allocate_descriptor_sets(&alloc) }.call("vkAllocateDescriptorSets")?;
         for (k, s) in sets.iter().enumerate() {

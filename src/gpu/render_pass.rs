@@ -13,7 +13,7 @@ use ash::vk;
 use super::barrier::Access;
 use super::handles::{Framebuffer, RenderPass};
 use super::image::format_aspect;
-use super::{Device, GpuError, Image, VkResultExt};
+use super::{Device, GpuError, Image};
 
 /// One attachment: cleared when the pass begins.
 #[derive(Clone, Copy, Debug)]
@@ -185,11 +185,10 @@ impl ClearedPass {
             .attachments(&l.attachments)
             .subpasses(&subpasses)
             .dependencies(&l.dependencies);
-        // SAFETY: valid create info whose arrays outlive the call; owned
-        // right away.
-        let raw = unsafe { device.raw.create_render_pass(&info, None) }.call("vkCreateRenderPass")?;
+        // SAFETY: valid create info whose arrays outlive the call.
+        let render_pass = unsafe { RenderPass::create(device, &info, name) }?;
         Ok(Self {
-            render_pass: RenderPass::from_raw(device, raw, name),
+            render_pass,
             finals: l.finals,
             entry: l.entry,
         })
@@ -211,8 +210,7 @@ impl ClearedPass {
             .height(extent[1])
             .layers(1);
         // SAFETY: the views and the render pass are alive and compatible.
-        let raw = unsafe { device.raw.create_framebuffer(&info, None) }.call("vkCreateFramebuffer")?;
-        Ok(Framebuffer::from_raw(device, raw, name))
+        unsafe { Framebuffer::create(device, &info, name) }
     }
 
     /// Begins the pass on `framebuffer` over all of `extent`, with one

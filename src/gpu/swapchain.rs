@@ -15,6 +15,7 @@ use std::sync::Arc;
 
 use ash::vk;
 
+use super::error::fault;
 use super::handles::{CommandPool, Fence, ImageView, QueryPool, Semaphore};
 use super::surface::Surface;
 use super::{Device, GpuError, VkResultExt};
@@ -238,11 +239,9 @@ impl Swapchain {
                 .view_type(vk::ImageViewType::TYPE_2D)
                 .format(format.format)
                 .subresource_range(color_range());
-            // SAFETY: `img` belongs to the live swapchain; owned right away.
-            let view = unsafe { device.raw.create_image_view(&view_info, None) }.call("vkCreateImageView")?;
-            chain
-                .views
-                .push(ImageView::from_raw(device, view, &format!("swapchain view {k}")));
+            // SAFETY: `img` belongs to the live swapchain.
+            let view = unsafe { ImageView::create(device, &view_info, &format!("swapchain view {k}")) }?;
+            chain.views.push(view);
             chain
                 .rendered
                 .push(semaphore(device, &format!("swapchain image {k} rendered"))?);
@@ -338,10 +337,8 @@ fn check_blit(device: &Device, source: vk::Format, target: vk::Format) -> Result
 }
 
 pub fn semaphore(device: &Arc<Device>, name: &str) -> Result<Semaphore, GpuError> {
-    // SAFETY: valid create info; owned right away.
-    let raw =
-        unsafe { device.raw.create_semaphore(&vk::SemaphoreCreateInfo::default(), None) }.call("vkCreateSemaphore")?;
-    Ok(Semaphore::from_raw(device, raw, name))
+    // SAFETY: the default create info.
+    unsafe { Semaphore::create(device, &vk::SemaphoreCreateInfo::default(), name) }
 }
 
 /// One frame in flight: its own command buffer, the fence that says the GPU
@@ -362,33 +359,27 @@ impl FrameSlot {
         let info = vk::CommandPoolCreateInfo::default()
             .queue_family_index(device.queue_family)
             .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
-        // SAFETY: valid create info; owned right away.
-        let pool = unsafe { device.raw.create_command_pool(&info, None) }.call("vkCreateCommandPool")?;
-        let pool = CommandPool::from_raw(device, pool, &format!("window frame {k} pool"));
+        // SAFETY: valid create info of plain values.
+        let pool = unsafe { CommandPool::create(device, &info, &format!("window frame {k} pool")) }?;
         let alloc = vk::CommandBufferAllocateInfo::default()
             .command_pool(pool.raw)
             .level(vk::CommandBufferLevel::PRIMARY)
             .command_buffer_count(1);
+        fault::check("vkAllocateCommandBuffers")?;
         // SAFETY: the pool is alive; the buffer is freed with it.
         let cmd = unsafe { device.raw.allocate_command_buffers(&alloc) }.call("vkAllocateCommandBuffers")?[0];
         device.set_name(cmd, &format!("window frame {k} commands"));
         // Signalled, so that the first wait on a fresh slot returns at once.
         let fence_info = vk::FenceCreateInfo::default().flags(vk::FenceCreateFlags::SIGNALED);
-        // SAFETY: valid create info; owned right away.
-        let fence = unsafe { device.raw.create_fence(&fence_info, None) }.call("vkCreateFence")?;
-        let done = Fence::from_raw(device, fence, &format!("window frame {k} done"));
+        // SAFETY: valid create info of plain values.
+        let done = unsafe { Fence::create(device, &fence_info, &format!("window frame {k} done")) }?;
         let timestamps = match device.timestamp_period_ns {
             Some(_) => {
                 let q = vk::QueryPoolCreateInfo::default()
                     .query_type(vk::QueryType::TIMESTAMP)
                     .query_count(2);
-                // SAFETY: valid create info; owned right away.
-                let raw = unsafe { device.raw.create_query_pool(&q, None) }.call("vkCreateQueryPool")?;
-                Some(QueryPool::from_raw(
-                    device,
-                    raw,
-                    &format!("window frame {k} timestamps"),
-                ))
+                // SAFETY: valid create info of plain values.
+                Some(unsafe { QueryPool::create(device, &q, &format!("window frame {k} timestamps")) }?)
             }
             None => None,
         };

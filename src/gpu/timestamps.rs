@@ -44,9 +44,8 @@ impl PassTimer {
                 let info = vk::QueryPoolCreateInfo::default()
                     .query_type(vk::QueryType::TIMESTAMP)
                     .query_count(capacity);
-                // SAFETY: valid create info; owned right away.
-                let raw = unsafe { device.raw.create_query_pool(&info, None) }.call("vkCreateQueryPool")?;
-                Some(QueryPool::from_raw(device, raw, "pass timestamps"))
+                // SAFETY: valid create info of plain values.
+                Some(unsafe { QueryPool::create(device, &info, "pass timestamps") }?)
             }
             None => None,
         };

@@ -23,7 +23,7 @@ use image::imageops::FilterType;
 use crate::gpu::barrier::Access;
 use crate::gpu::commands::CommandContext;
 use crate::gpu::handles::Sampler;
-use crate::gpu::{Buffer, Device, GpuError, Image, ImageDesc, VkResultExt};
+use crate::gpu::{Buffer, Device, GpuError, Image, ImageDesc};
 use crate::look::Resolved;
 use crate::projected_texture::TextureImage;
 
@@ -166,9 +166,8 @@ impl ImageArray {
             .address_mode_v(vk::SamplerAddressMode::REPEAT)
             .address_mode_w(vk::SamplerAddressMode::CLAMP_TO_EDGE)
             .max_lod(plan.levels as f32);
-        // SAFETY: valid create info; owned right away.
-        let sampler = unsafe { device.raw.create_sampler(&info, None) }.call("vkCreateSampler")?;
-        let sampler = Sampler::from_raw(device, sampler, "projected texture sampler");
+        // SAFETY: valid create info of plain values.
+        let sampler = unsafe { Sampler::create(device, &info, "projected texture sampler") }?;
         // Level by level, each level's layers one after another: one copy
         // region per level covers every layer.
         let chains: Vec<Vec<Vec<u8>>> = plan.images.iter().map(|i| plan.mip_chain(i)).collect();

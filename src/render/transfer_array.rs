@@ -8,7 +8,7 @@ use ash::vk;
 use crate::gpu::barrier::Access;
 use crate::gpu::commands::CommandContext;
 use crate::gpu::handles::Sampler;
-use crate::gpu::{Buffer, BufferDesc, Device, GpuError, Image, ImageDesc, VkResultExt};
+use crate::gpu::{Buffer, BufferDesc, Device, GpuError, Image, ImageDesc};
 
 use super::targets::check_format;
 
@@ -68,9 +68,8 @@ impl TransferArray {
             .address_mode_v(vk::SamplerAddressMode::CLAMP_TO_EDGE)
             .address_mode_w(vk::SamplerAddressMode::CLAMP_TO_EDGE)
             .max_lod(0.0);
-        // SAFETY: valid create info; owned right away.
-        let sampler = unsafe { device.raw.create_sampler(&info, None) }.call("vkCreateSampler")?;
-        let sampler = Sampler::from_raw(device, sampler, "transfer function sampler");
+        // SAFETY: valid create info of plain values.
+        let sampler = unsafe { Sampler::create(device, &info, "transfer function sampler") }?;
         let staging = Buffer::new(
             device,
             BufferDesc::new_upload(

@@ -152,13 +152,9 @@ impl Presenter {
                 .height(s.extent.height)
                 .layers(1);
             // SAFETY: the view and render pass are alive and compatible
-            // (same format, one attachment); owned right away.
-            let fb = unsafe { self.device.raw.create_framebuffer(&info, None) }.call("vkCreateFramebuffer")?;
-            self.framebuffers.push(Framebuffer::from_raw(
-                &self.device,
-                fb,
-                &format!("window framebuffer {k}"),
-            ));
+            // (same format, one attachment).
+            let fb = unsafe { Framebuffer::create(&self.device, &info, &format!("window framebuffer {k}")) }?;
+            self.framebuffers.push(fb);
         }
         Ok(())
     }
@@ -450,7 +446,6 @@ fn ui_render_pass(device: &Arc<Device>, format: vk::Format) -> Result<RenderPass
         .attachments(&attachment)
         .subpasses(&subpass)
         .dependencies(&deps);
-    // SAFETY: valid create info; owned right away.
-    let raw = unsafe { device.raw.create_render_pass(&info, None) }.call("vkCreateRenderPass")?;
-    Ok(RenderPass::from_raw(device, raw, "window ui render pass"))
+    // SAFETY: valid create info whose arrays outlive the call.
+    Ok(unsafe { RenderPass::create(device, &info, "window ui render pass") }?)
 }

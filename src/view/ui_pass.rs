@@ -11,7 +11,7 @@ use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
 
 use crate::gpu::handles::CommandPool;
 use crate::gpu::swapchain::FRAMES_IN_FLIGHT;
-use crate::gpu::{Device, VkResultExt};
+use crate::gpu::Device;
 
 pub struct UiPass {
     // Dropped first: it frees its buffers and textures through the
@@ -55,11 +55,11 @@ impl UiPass {
         let info = vk::CommandPoolCreateInfo::default()
             .queue_family_index(device.queue_family)
             .flags(vk::CommandPoolCreateFlags::TRANSIENT);
-        // SAFETY: valid create info; owned right away.
-        let pool = unsafe { device.raw.create_command_pool(&info, None) }.call("vkCreateCommandPool")?;
+        // SAFETY: valid create info of plain values.
+        let upload_pool = unsafe { CommandPool::create(device, &info, "ui texture uploads") }?;
         Ok(Self {
             renderer,
-            upload_pool: CommandPool::from_raw(device, pool, "ui texture uploads"),
+            upload_pool,
             allocator,
             textures: Default::default(),
             device: device.clone(),
