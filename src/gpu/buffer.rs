@@ -112,20 +112,19 @@ impl Buffer {
     /// does not fit, or to a buffer the host cannot see, is an error and
     /// changes nothing.
     pub fn write(&mut self, offset: usize, bytes: &[u8]) -> Result<(), GpuError> {
-        let range = write_range(self.desc.size, offset, bytes.len()).ok_or_else(|| {
-            GpuError::Unsupported(format!(
-                "a write of {} bytes at offset {offset} overflows buffer {:?} of {} bytes",
-                bytes.len(),
-                self.name,
-                self.desc.size
-            ))
+        let range = write_range(self.desc.size, offset, bytes.len()).ok_or_else(|| GpuError::Overflow {
+            what: "a write",
+            bytes: bytes.len() as u64,
+            offset: offset as u64,
+            buffer: self.name.clone(),
+            size: self.desc.size,
         })?;
         let mapped = self.allocation.as_mut().and_then(|a| a.mapped_slice_mut());
         let Some(m) = mapped else {
-            return Err(GpuError::Unsupported(format!(
-                "buffer {:?} is not host-visible: it cannot be written from the CPU",
-                self.name
-            )));
+            return Err(
+                GpuError::Misuse("a buffer that is not host-visible cannot be written from the CPU")
+                    .for_named("buffer", &self.name),
+            );
         };
         m[range].copy_from_slice(bytes);
         Ok(())

@@ -114,26 +114,30 @@ impl CommandContext {
     /// a buffer too small for it, is an error.
     pub fn copy_to_buffer(&self, image: &Image, at: [u32; 2], size: [u32; 2], buffer: &Buffer) -> Result<(), GpuError> {
         if image.desc.samples != vk::SampleCountFlags::TYPE_1 {
-            return Err(GpuError::Unsupported(format!(
-                "image {:?} is multisampled: it cannot be copied to a buffer",
-                image.name
-            )));
+            return Err(
+                GpuError::Misuse("a multisampled image cannot be copied to a buffer").for_named("image", &image.name)
+            );
         }
         let [w, h] = image.desc.extent;
         if at[0].checked_add(size[0]).is_none_or(|x| x > w) || at[1].checked_add(size[1]).is_none_or(|y| y > h) {
-            return Err(GpuError::Unsupported(format!(
-                "copy of {}×{} texels at ({}, {}) lies outside image {:?} ({w}×{h})",
-                size[0], size[1], at[0], at[1], image.name
-            )));
+            return Err(GpuError::OutsideImage {
+                what: "a copy",
+                at,
+                size,
+                image: image.name.clone(),
+                extent: [w, h],
+            });
         }
         let bytes = size[0] as u64 * size[1] as u64 * image.texel_size();
         if bytes > buffer.desc.size {
-            return Err(GpuError::Unsupported(format!(
-                "copy of {bytes} bytes from image {:?} does not fit buffer {:?} ({} bytes)",
-                image.name,
-                buffer.name(),
-                buffer.desc.size
-            )));
+            return Err(GpuError::Overflow {
+                what: "a copy",
+                bytes,
+                offset: 0,
+                buffer: buffer.name().to_owned(),
+                size: buffer.desc.size,
+            }
+            .for_named("image", &image.name));
         }
         self.transition(image, Access::TransferRead);
         let region = [vk::BufferImageCopy::default()

@@ -108,11 +108,14 @@ impl Device {
         };
         let (physical, properties, name, queue_family, ts_bits) = chosen;
         if properties.api_version < vk::API_VERSION_1_2 {
-            return Err(GpuError::Unsupported(format!(
-                "{name} supports Vulkan {}.{} only; projtex needs 1.2",
-                vk::api_version_major(properties.api_version),
-                vk::api_version_minor(properties.api_version)
-            )));
+            return Err(GpuError::MissingFeature {
+                on: name,
+                feature: format!(
+                    "Vulkan 1.2, which projtex needs (it supports {}.{})",
+                    vk::api_version_major(properties.api_version),
+                    vk::api_version_minor(properties.api_version)
+                ),
+            });
         }
         let priorities = [1.0f32];
         let queue_info = [vk::DeviceQueueCreateInfo::default()

@@ -69,10 +69,11 @@ impl ImageDesc {
             F::R8G8B8A8_UNORM | F::R32_UINT | F::R32_SFLOAT | F::D32_SFLOAT | F::X8_D24_UNORM_PACK32 => 4,
             F::R16G16B16A16_SFLOAT => 8,
             F::R32G32B32A32_SFLOAT | F::R32G32B32A32_UINT => 16,
-            f => {
-                return Err(GpuError::Unsupported(format!(
-                    "no texel size is known for format {f:?}"
-                )))
+            format => {
+                return Err(GpuError::UnknownFormat {
+                    what: "texel size",
+                    format,
+                })
             }
         })
     }
@@ -104,9 +105,7 @@ pub struct Image {
 
 impl Image {
     pub fn new(device: &Arc<Device>, desc: ImageDesc, name: &str) -> Result<Self, GpuError> {
-        let texel_bytes = desc
-            .texel_size()
-            .map_err(|e| GpuError::Unsupported(format!("image {name:?}: {e}")))?;
+        let texel_bytes = desc.texel_size().map_err(|e| e.for_named("image", name))?;
         let info = vk::ImageCreateInfo::default()
             .image_type(vk::ImageType::TYPE_2D)
             .format(desc.format)

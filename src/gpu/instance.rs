@@ -101,8 +101,10 @@ impl Instance {
     /// the window system's surface extensions are enabled here and only
     /// here, so that headless commands run where there is no display.
     pub fn with_surfaces(validate: bool, display: raw_window_handle::RawDisplayHandle) -> Result<Arc<Self>, GpuError> {
-        let needed = ash_window::enumerate_required_extensions(display)
-            .map_err(|_| GpuError::Unsupported(format!("Vulkan cannot present to this window system ({display:?})")))?;
+        let needed = ash_window::enumerate_required_extensions(display).map_err(|_| GpuError::MissingFeature {
+            on: "Vulkan".into(),
+            feature: format!("presenting to this window system ({display:?})"),
+        })?;
         // SAFETY: each pointer is a static, NUL-terminated extension name.
         let needed: Vec<&CStr> = needed.iter().map(|&p| unsafe { CStr::from_ptr(p) }).collect();
         Self::create(validate, &needed)
@@ -128,10 +130,13 @@ impl Instance {
         let mut ext_names = Vec::new();
         for &r in required {
             if !exts.iter().any(|e| e.extension_name_as_c_str() == Ok(r)) {
-                return Err(GpuError::Unsupported(format!(
-                    "the Vulkan driver lacks the instance extension {}, needed to present to a window",
-                    r.to_string_lossy()
-                )));
+                return Err(GpuError::MissingFeature {
+                    on: "the Vulkan driver".into(),
+                    feature: format!(
+                        "the instance extension {}, needed to present to a window",
+                        r.to_string_lossy()
+                    ),
+                });
             }
             ext_names.push(r.as_ptr());
         }

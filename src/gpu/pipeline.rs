@@ -11,12 +11,13 @@ use super::{Device, GpuError, VkResultExt};
 
 pub fn shader_module(device: &Arc<Device>, spirv: &[u8], name: &str) -> Result<ShaderModule, GpuError> {
     // read_spv fixes alignment and checks the magic number.
-    let words = ash::util::read_spv(&mut std::io::Cursor::new(spirv))
-        .map_err(|e| GpuError::Unsupported(format!("shader {name}: invalid SPIR-V: {e}")))?;
+    let words = ash::util::read_spv(&mut std::io::Cursor::new(spirv)).map_err(|e| GpuError::InvalidSpirv {
+        shader: name.to_owned(),
+        source: e,
+    })?;
     let info = vk::ShaderModuleCreateInfo::default().code(&words);
     // SAFETY: the words are a SPIR-V module that build.rs validated.
-    let raw = unsafe { device.raw.create_shader_module(&info, None) }.call("vkCreateShaderModule")?;
-    Ok(ShaderModule::from_raw(device, raw, name))
+    unsafe { ShaderModule::create(device, &info, name) }
 }
 
 /// A binding of a descriptor set layout.

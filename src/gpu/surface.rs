@@ -35,9 +35,7 @@ impl Surface {
         window: RawWindowHandle,
     ) -> Result<Arc<Self>, GpuError> {
         if !instance.surfaces {
-            return Err(GpuError::Unsupported(
-                "the instance was made without surface extensions".into(),
-            ));
+            return Err(GpuError::Misuse("the instance was made without surface extensions"));
         }
         // SAFETY: the caller keeps the window alive; the instance has the
         // extensions the handles need (checked above).

@@ -163,20 +163,24 @@ impl Swapchain {
         let caps = support.capabilities;
         let extent = choose_extent(&caps, window);
         if extent.width == 0 || extent.height == 0 {
-            return Err(GpuError::Unsupported("the window has no area to present to".into()));
+            return Err(GpuError::Misuse("the window has no area to present to"));
         }
-        let format = choose_format(&support.formats).ok_or_else(|| {
-            GpuError::Unsupported(format!(
-                "the window offers no 8-bit UNORM sRGB-nonlinear format (offered: {:?})",
+        let format = choose_format(&support.formats).ok_or_else(|| GpuError::MissingFeature {
+            on: "the window".into(),
+            feature: format!(
+                "an 8-bit UNORM sRGB-nonlinear format (offered: {:?})",
                 support.formats.iter().map(|f| f.format).collect::<Vec<_>>()
-            ))
+            ),
         })?;
         let usage = vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::COLOR_ATTACHMENT;
         if !caps.supported_usage_flags.contains(usage) {
-            return Err(GpuError::Unsupported(format!(
-                "the window's images cannot be blitted to and drawn on (usage {:?})",
-                caps.supported_usage_flags
-            )));
+            return Err(GpuError::MissingFeature {
+                on: "the window".into(),
+                feature: format!(
+                    "images that can be blitted to and drawn on (usage {:?})",
+                    caps.supported_usage_flags
+                ),
+            });
         }
         check_blit(device, blit_source, format.format)?;
         let present_mode = if support.present_modes.contains(&mode.vk()) {
@@ -327,10 +331,10 @@ fn check_blit(device: &Device, source: vk::Format, target: vk::Format) -> Result
                 .get_physical_device_format_properties(device.physical, f)
         };
         if !props.optimal_tiling_features.contains(need) {
-            return Err(GpuError::Unsupported(format!(
-                "{} cannot blit {f:?} ({need:?}), which the window needs",
-                device.name
-            )));
+            return Err(GpuError::MissingFeature {
+                on: device.name.clone(),
+                feature: format!("{need:?} for {f:?}, which the window needs"),
+            });
         }
     }
     Ok(())

@@ -269,11 +269,11 @@ impl GBufferPass {
         let d = &self.device;
         let attachments = targets.attachments();
         if let Some(i) = attachments.iter().find(|i| !self.pass.may_begin(i)) {
-            return Err(GpuError::Unsupported(format!(
-                "G-buffer target {:?} was left in {:?}, which the render pass does not wait for",
-                i.name,
-                i.last_access()
-            )));
+            return Err(GpuError::LeftIn {
+                what: "G-buffer target",
+                image: i.name.clone(),
+                access: i.last_access(),
+            });
         }
         let extent = self.extent;
         let mut clears: Vec<vk::ClearValue> = targets

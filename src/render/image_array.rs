@@ -52,7 +52,7 @@ pub struct ImagePlan {
 
 impl ImagePlan {
     /// `None` when no object has a texture.
-    pub fn new(resolved: &Resolved) -> Result<Option<Self>, String> {
+    pub fn new(resolved: &Resolved) -> Result<Option<Self>, GpuError> {
         if resolved.features.iter().all(|f| f.texture.is_none()) {
             return Ok(None);
         }
@@ -78,10 +78,11 @@ impl ImagePlan {
             };
         }
         if images.len() > MAX_LAYERS as usize {
-            return Err(format!(
-                "{} distinct texture images: a scene may use at most {MAX_LAYERS}",
-                images.len()
-            ));
+            return Err(GpuError::Limit {
+                what: "distinct texture images",
+                limit: MAX_LAYERS.into(),
+                asked: images.len() as u64,
+            });
         }
         let side = |f: fn(&TextureImage) -> u32| images.iter().map(|i| f(i)).max().unwrap_or(1).min(MAX_LAYER_SIZE);
         let size = [side(|i| i.width), side(|i| i.height)];
@@ -140,10 +141,11 @@ impl ImageArray {
         let layers = plan.images.len() as u32;
         let max = device.properties.limits.max_image_array_layers;
         if layers > max {
-            return Err(GpuError::Unsupported(format!(
-                "{layers} texture images: {} has at most {max} array layers",
-                device.name
-            )));
+            return Err(GpuError::DeviceLimit {
+                what: "texture array layers",
+                limit: max.into(),
+                asked: layers.into(),
+            });
         }
         let image = Image::new(
             device,

@@ -100,7 +100,7 @@ impl Readbacks {
         if req.enhance {
             match (images.factor, &self.factor) {
                 (Some(f), Some(b)) => whole(f, b)?,
-                _ => return Err(GpuError::Unsupported("the frame has no enhancement factor".into())),
+                _ => return Err(GpuError::Misuse("the frame has no enhancement factor")),
             }
         }
         if req.any() {
@@ -119,10 +119,11 @@ impl Readbacks {
             if values == pixels {
                 Ok(())
             } else {
-                Err(GpuError::Unsupported(format!(
-                    "the read-back of {:?} holds {values} values, not one per pixel of {w}×{h}",
-                    image.name
-                )))
+                Err(GpuError::ReadbackSize {
+                    image: image.name.clone(),
+                    values: values as u64,
+                    extent: [w, h],
+                })
             }
         };
         let mut frame = HostFrame::default();
@@ -133,8 +134,11 @@ impl Readbacks {
             let bytes = self.output.mapped().to_vec();
             let n = bytes.len();
             let img = image::RgbaImage::from_raw(ow, oh, bytes);
-            frame.image = Some(img.ok_or_else(|| {
-                GpuError::Unsupported(format!("the output read-back holds {n} bytes, not {ow}×{oh} RGBA8"))
+            // One value is one RGBA8 texel here.
+            frame.image = Some(img.ok_or_else(|| GpuError::ReadbackSize {
+                image: self.output.name().to_owned(),
+                values: n as u64 / 4,
+                extent: [ow, oh],
             })?);
         }
         if req.gbuffer {
@@ -152,11 +156,11 @@ impl Readbacks {
         if let (true, Some(b), Some(f)) = (req.enhance, &self.factor, images.factor) {
             let factor: Vec<f32> = words(b.mapped()).map(f32::from_bits).collect();
             if factor.len() != ow as usize * oh as usize {
-                return Err(GpuError::Unsupported(format!(
-                    "the read-back of {:?} holds {} values, not one per pixel of {ow}×{oh}",
-                    f.name,
-                    factor.len()
-                )));
+                return Err(GpuError::ReadbackSize {
+                    image: f.name.clone(),
+                    values: factor.len() as u64,
+                    extent: [ow, oh],
+                });
             }
             frame.enhance = Some(factor);
         }
@@ -176,9 +180,10 @@ pub fn decode_ids(format: vk::Format, bytes: &[u8]) -> Result<Vec<u32>, GpuError
     match format {
         ID_FORMAT => Ok(words(bytes).collect()),
         PACKED_NORMAL_FORMAT => Ok(words(bytes).step_by(4).collect()),
-        f => Err(GpuError::Unsupported(format!(
-            "no id decoding is known for format {f:?}"
-        ))),
+        format => Err(GpuError::UnknownFormat {
+            what: "id decoding",
+            format,
+        }),
     }
 }
 
@@ -194,10 +199,11 @@ pub fn decode_intensity(format: vk::Format, bytes: &[u8]) -> Result<Vec<f32>, Gp
         vk::Format::R16_SFLOAT => bytes.chunks_exact(2).map(half).collect(),
         vk::Format::R16G16B16A16_SFLOAT => bytes.chunks_exact(8).map(half).collect(),
         PACKED_NORMAL_FORMAT => bytes.chunks_exact(16).map(|c| half(&c[10..12])).collect(),
-        f => {
-            return Err(GpuError::Unsupported(format!(
-                "no intensity decoding is known for format {f:?}"
-            )))
+        format => {
+            return Err(GpuError::UnknownFormat {
+                what: "intensity decoding",
+                format,
+            })
         }
     })
 }

@@ -241,21 +241,23 @@ impl Renderer {
     ) -> Result<Self, GpuError> {
         let [w, h] = settings.extent;
         let max = device.properties.limits.max_image_dimension2_d;
-        if w == 0 || h == 0 || w > max || h > max {
-            return Err(GpuError::Unsupported(format!(
-                "image size {w}×{h} is outside 1..={max} on {}",
-                device.name
-            )));
+        if w == 0 || h == 0 {
+            return Err(GpuError::Misuse("an image needs at least one pixel each way"));
+        }
+        if w > max || h > max {
+            return Err(GpuError::DeviceLimit {
+                what: "image width or height in pixels",
+                limit: max.into(),
+                asked: w.max(h).into(),
+            });
         }
         let (stride, _) = sample_layout(settings.samples);
         if w.max(h) as u64 * stride as u64 > max as u64 {
-            return Err(GpuError::Unsupported(format!(
-                "{} samples per pixel render {w}×{h} at {}×{}, above the limit of {max} on {}",
-                settings.samples,
-                w as u64 * stride as u64,
-                h as u64 * stride as u64,
-                device.name
-            )));
+            return Err(GpuError::DeviceLimit {
+                what: "supersampled G-buffer width or height in pixels",
+                limit: max.into(),
+                asked: w.max(h) as u64 * stride as u64,
+            });
         }
         let ctx = CommandContext::new(device, "frame commands")?;
         // The three passes and up to four dispatches inside the enhancement.
@@ -301,7 +303,7 @@ impl Renderer {
         } else {
             None
         };
-        let image_plan = ImagePlan::new(resolved).map_err(GpuError::Unsupported)?;
+        let image_plan = ImagePlan::new(resolved)?;
         let images = match &image_plan {
             Some(p) => Some(ImageArray::new(device, &ctx, p)?),
             None => None,
@@ -335,7 +337,10 @@ impl Renderer {
         let indirect = settings
             .objects
             .indirect(scene.objects.len(), device.indirect_draws())
-            .map_err(|e| GpuError::Unsupported(format!("{}: {e}", device.name)))?;
+            .map_err(|feature| GpuError::MissingFeature {
+                on: device.name.clone(),
+                feature: feature.into(),
+            })?;
         let feed = match indirect {
             true => Some(ObjectFeedBuffers::new(
                 device, scene, &pushes, &models, &order, &visible,
@@ -501,9 +506,7 @@ impl Renderer {
                 };
                 t.update_layer(&self.ctx, l, &data)
             }
-            _ => Err(GpuError::Unsupported(format!(
-                "transfer function {index} has no texture layer to update"
-            ))),
+            _ => Err(GpuError::NoTextureLayer(index)),
         }
     }
 
@@ -567,19 +570,18 @@ impl Renderer {
 
     fn check_request(&self, camera: &Camera, req: FrameRequest) -> Result<(), GpuError> {
         if camera.depth != self.settings.depth {
-            return Err(GpuError::Unsupported(format!(
-                "the camera uses {:?} depth but the renderer was built for {:?}",
-                camera.depth, self.settings.depth
-            )));
+            return Err(GpuError::BuiltFor {
+                what: "the camera's depth convention",
+                asked: format!("{:?}", camera.depth),
+                built: format!("{:?}", self.settings.depth),
+            });
         }
         if req.gbuffer && self.targets.multisampled() {
-            return Err(GpuError::Unsupported(
-                "multisampled G-buffers cannot be read back".into(),
-            ));
+            return Err(GpuError::Misuse("multisampled G-buffers cannot be read back"));
         }
         if req.enhance && self.factor().is_none() {
-            return Err(GpuError::Unsupported(
-                "no enhancement factor to read back: the enhancement pass is off, or fused without keep_factor".into(),
+            return Err(GpuError::Misuse(
+                "no enhancement factor to read back: the enhancement pass is off, or fused without keep_factor",
             ));
         }
         Ok(())

@@ -156,11 +156,12 @@ impl ObjectFeed {
     /// Whether a scene of `objects` objects is drawn indirectly on a
     /// device that can (`can`), or is refused: `Indirect` asked of a device
     /// that cannot.
-    pub fn indirect(self, objects: usize, can: bool) -> Result<bool, String> {
+    /// The error names what the device lacks.
+    pub fn indirect(self, objects: usize, can: bool) -> Result<bool, &'static str> {
         match self {
             ObjectFeed::Push => Ok(false),
             ObjectFeed::Indirect if !can => Err(
-                "indirect drawing needs multiDrawIndirect, drawIndirectFirstInstance and shaderDrawParameters".into(),
+                "multiDrawIndirect, drawIndirectFirstInstance and shaderDrawParameters, which indirect drawing needs",
             ),
             ObjectFeed::Indirect => Ok(true),
             ObjectFeed::Auto => Ok(can && objects >= Self::AUTO_CROSSOVER),

@@ -182,9 +182,11 @@ fn sample_count(device: &Device, samples: u32) -> Result<vk::SampleCountFlags, G
         1 => return Ok(vk::SampleCountFlags::TYPE_1),
         4 => vk::SampleCountFlags::TYPE_4,
         n => {
-            return Err(GpuError::Unsupported(format!(
-                "{n} MSAA samples per pixel: projtex renders with 1 or 4"
-            )))
+            return Err(GpuError::Invalid {
+                what: "MSAA samples per pixel",
+                value: n.into(),
+                expected: "1 or 4",
+            })
         }
     };
     let l = &device.properties.limits;
@@ -196,10 +198,10 @@ fn sample_count(device: &Device, samples: u32) -> Result<vk::SampleCountFlags, G
     if all.contains(flag) {
         Ok(flag)
     } else {
-        Err(GpuError::Unsupported(format!(
-            "{} cannot render and sample {samples}× multisampled G-buffers",
-            device.name
-        )))
+        Err(GpuError::MissingFeature {
+            on: device.name.clone(),
+            feature: format!("rendering and sampling {samples}× multisampled G-buffers"),
+        })
     }
 }
 
@@ -214,9 +216,9 @@ pub fn check_format(device: &Device, format: vk::Format, needed: vk::FormatFeatu
     if props.optimal_tiling_features.contains(needed) {
         Ok(())
     } else {
-        Err(GpuError::Unsupported(format!(
-            "{} does not support {format:?} with {needed:?}",
-            device.name
-        )))
+        Err(GpuError::MissingFeature {
+            on: device.name.clone(),
+            feature: format!("{format:?} with {needed:?}"),
+        })
     }
 }

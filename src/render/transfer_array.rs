@@ -97,12 +97,19 @@ impl TransferArray {
 
     fn stage_layer(&mut self, layer: u32, data: &[f32]) -> Result<(), GpuError> {
         let values = (self.texels * self.channels) as usize;
-        if layer >= self.layers || data.len() != values {
-            return Err(GpuError::Unsupported(format!(
-                "transfer layer {layer} of {} values: the array has {} layers of {values}",
-                data.len(),
-                self.layers,
-            )));
+        if layer >= self.layers {
+            return Err(GpuError::OutOfRange {
+                what: "transfer layer",
+                index: layer.into(),
+                count: self.layers.into(),
+            });
+        }
+        if data.len() != values {
+            return Err(GpuError::WrongLength {
+                what: "a transfer layer",
+                len: data.len() as u64,
+                expected: values as u64,
+            });
         }
         self.staging
             .write(layer as usize * values * 4, bytemuck::cast_slice(data))

@@ -27,25 +27,29 @@ impl Renderer {
     pub fn update_features(&mut self, scene: &Scene, resolved: &Resolved, objects: &[usize]) -> Result<(), GpuError> {
         use crate::render::settings::{CurveEval, OmegaEval};
         if self.settings.omega != OmegaEval::Shader || self.settings.curves != CurveEval::Baked {
-            return Err(GpuError::Unsupported(
-                "live feature edits need ω evaluated in the shader and baked curves".into(),
+            return Err(GpuError::NotBuilt(
+                "ω evaluated in the shader and baked curves, which live feature edits need",
             ));
         }
         let mut reordered = false;
         for &k in objects {
             let (Some(obj), Some(f)) = (scene.objects.get(k), resolved.features.get(k)) else {
-                return Err(GpuError::Unsupported(format!(
-                    "object index {k} is out of range: the scene has {} objects",
-                    scene.objects.len()
-                )));
+                return Err(GpuError::OutOfRange {
+                    what: "object index",
+                    index: k as u64,
+                    count: scene.objects.len() as u64,
+                });
             };
             if f.gradient.formula == Formula::PaperListing && !self.paper_listing {
-                return Err(GpuError::Unsupported(
-                    "the paper's listing was not compiled into this renderer's G-buffer shader".into(),
-                ));
+                return Err(GpuError::NotBuilt("the paper's listing in its G-buffer shader").for_object(k));
             }
             let t = resolved.transfers.get(f.transfer).ok_or_else(|| {
-                GpuError::Unsupported(format!("object {k}: transfer function {} does not exist", f.transfer))
+                GpuError::OutOfRange {
+                    what: "transfer function",
+                    index: f.transfer as u64,
+                    count: resolved.transfers.len() as u64,
+                }
+                .for_object(k)
             })?;
             let layer = || {
                 self.plan
@@ -53,40 +57,26 @@ impl Renderer {
                     .get(f.transfer)
                     .copied()
                     .flatten()
-                    .ok_or_else(|| {
-                        GpuError::Unsupported(format!(
-                            "object {k}: transfer function {} has no texture layer",
-                            f.transfer
-                        ))
-                    })
+                    .ok_or_else(|| GpuError::NoTextureLayer(f.transfer).for_object(k))
             };
             let mode = match t {
                 TransferFn::None => ShadeMode::None,
                 TransferFn::Gray(g) => ShadeMode::Gray(*g as f32),
                 // A ramp needs the colour target and an RGBA array.
                 TransferFn::Colors(_) if !self.plan.uses_ramps() => {
-                    return Err(GpuError::Unsupported(format!(
-                        "object {k}: this renderer was built without colour ramps"
-                    )))
+                    return Err(GpuError::NotBuilt("colour ramps").for_object(k))
                 }
                 TransferFn::Colors(_) => ShadeMode::Ramp { layer: layer()? },
                 _ => ShadeMode::Texture { layer: layer()? },
             };
             if self.textures.get(k) != Some(&f.texture) {
-                return Err(GpuError::Unsupported(format!(
-                    "object {k}: projected textures are fixed when the renderer is built"
-                )));
+                return Err(GpuError::Misuse("projected textures are fixed when the renderer is built").for_object(k));
             }
             if f.contours.is_some() && self.contours.is_none() {
-                return Err(GpuError::Unsupported(format!(
-                    "object {k}: this renderer was built without contour lines"
-                )));
+                return Err(GpuError::NotBuilt("contour lines").for_object(k));
             }
             if !self.supports_shading(f.shading) {
-                return Err(GpuError::Unsupported(format!(
-                    "object {k}: no {} pipeline in this renderer",
-                    f.shading.name()
-                )));
+                return Err(GpuError::NoPipeline(f.shading.name()).for_object(k));
             }
             let push = object_push(obj.id, f, &mode, self.origin);
             if let Some(feed) = &mut self.feed {
@@ -163,20 +153,21 @@ impl Renderer {
     pub fn read_object_ids(&mut self, at: [u32; 2], size: [u32; 2]) -> Result<Vec<u32>, GpuError> {
         let [w, h] = self.settings.extent;
         if size[0] == 0 || size[1] == 0 || at[0].saturating_add(size[0]) > w || at[1].saturating_add(size[1]) > h {
-            return Err(GpuError::Unsupported(format!(
-                "id region {}×{} at ({}, {}) is outside the {w}×{h} image",
-                size[0], size[1], at[0], at[1]
-            )));
+            return Err(GpuError::OutsideImage {
+                what: "an id region",
+                at,
+                size,
+                image: self.targets.id_image().name.clone(),
+                extent: [w, h],
+            });
         }
         if self.targets.multisampled() {
-            return Err(GpuError::Unsupported(
-                "multisampled object ids cannot be read back".into(),
-            ));
+            return Err(GpuError::Misuse("multisampled object ids cannot be read back"));
         }
         let id = self.targets.id_image();
         // An id target that no submitted frame has written holds nothing.
         if id.last_access() == Access::Nothing {
-            return Err(GpuError::Unsupported("no frame has been rendered to pick from".into()));
+            return Err(GpuError::Misuse("no frame has been rendered to pick from"));
         }
         let bytes = size[0] as u64 * size[1] as u64 * id.texel_size();
         let buf = Buffer::new(&self.device, BufferDesc::new_readback(bytes), "object id pick readback")?;
