@@ -7,8 +7,8 @@
 //! 1. Foundations, which use nothing of the crate: `math`, `shading`,
 //!    `color_ramp`, `confine`, `shaders` (the compiled SPIR-V) and `gpu`
 //!    (the Vulkan layer, which knows no pass).
-//! 2. Data on those: `camera` (math), `scene` (math, confine), `transfer`
-//!    (color_ramp, confine), `output` (confine).
+//! 2. Data on those: `camera` (math), `scene` (math, confine), `output`
+//!    and `image_file` (confine), `transfer` (color_ramp, image_file).
 //! 3. `projected_texture` (transfer), `framing` (camera, scene).
 //! 4. `look`: what a frame looks like, free of any file format.
 //! 5. `render`: the passes and the renderer (gpu, scene, look, camera);
@@ -34,6 +34,7 @@ pub mod shaders;
 pub mod shading;
 
 pub mod camera;
+pub mod image_file;
 pub mod output;
 pub mod scene;
 pub mod transfer;

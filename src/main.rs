@@ -347,7 +347,7 @@ fn run() -> Result<ExitCode> {
                 let scale = projtex::legend::pixels_per_unit(&report.camera, report.image.height());
                 projtex::legend::draw(&mut report.image, &report.resolved, unit, scale).map_err(anyhow::Error::msg)?;
             }
-            projtex::output::write_png(&a.out, &report.image).map_err(anyhow::Error::msg)?;
+            projtex::output::write_png(&a.out, &report.image)?;
             let (errors, warnings) = report.validation_counts();
             if a.json {
                 println!("{}", serde_json::to_string_pretty(&report.to_json(&a.out))?);

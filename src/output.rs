@@ -86,13 +86,28 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     result
 }
 
+#[derive(Debug, thiserror::Error)]
+pub enum WritePngError {
+    #[error("cannot encode PNG")]
+    Encode(#[source] image::ImageError),
+    #[error("cannot write {}", path.display())]
+    Write {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+}
+
 /// Encodes an RGBA image as PNG (8-bit, sRGB-encoded values) and writes it
 /// atomically.
-pub fn write_png(path: &Path, img: &image::RgbaImage) -> Result<(), String> {
+pub fn write_png(path: &Path, img: &image::RgbaImage) -> Result<(), WritePngError> {
     let mut bytes = Vec::new();
     img.write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png)
-        .map_err(|e| format!("cannot encode PNG: {e}"))?;
-    write_atomic(path, &bytes).map_err(|e| format!("cannot write {}: {e}", path.display()))
+        .map_err(WritePngError::Encode)?;
+    write_atomic(path, &bytes).map_err(|source| WritePngError::Write {
+        path: path.to_owned(),
+        source,
+    })
 }
 
 #[cfg(test)]
@@ -119,6 +134,19 @@ mod tests {
         assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
         let e = write_atomic(&dir, b"x").unwrap_err().to_string();
         assert!(e.contains("a directory") && e.contains("refusing"), "{e}");
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn a_failed_png_write_keeps_the_system_error_as_its_source() {
+        let dir = dir("png");
+        let e = write_png(&dir.join("missing/x.png"), &image::RgbaImage::new(2, 2)).unwrap_err();
+        assert!(
+            e.to_string().starts_with("cannot write ") && e.to_string().ends_with("x.png"),
+            "{e}"
+        );
+        let io = std::error::Error::source(&e).and_then(|s| s.downcast_ref::<std::io::Error>());
+        assert_eq!(io.map(std::io::Error::kind), Some(std::io::ErrorKind::NotFound));
         std::fs::remove_dir_all(&dir).ok();
     }
 

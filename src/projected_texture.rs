@@ -26,6 +26,7 @@ use std::sync::Arc;
 
 use glam::DVec3;
 
+use crate::image_file::{decode_bounded, ImageFileError};
 use crate::math::bounds::Obb;
 use crate::math::projector::Projector;
 
@@ -56,9 +57,9 @@ impl TextureImage {
     /// Loads an image (any format the `image` crate reads). Only a regular
     /// file is read; its size and dimensions are checked against the
     /// limits above before any pixel is decoded.
-    pub fn load(path: &Path) -> Result<Self, String> {
+    pub fn load(path: &Path) -> Result<Self, ImageFileError> {
         let what = format!("texture image {}", path.display());
-        let img = crate::transfer::decode_bounded(
+        let img = decode_bounded(
             path,
             &what,
             MAX_IMAGE_BYTES,
@@ -105,7 +106,7 @@ impl ProjectedTexture {
         }
         let rel = PathBuf::from(image);
         let path = crate::confine::resolve_inside(base, &rel).map_err(|e| format!("texture image {image:?} {e}"))?;
-        let loaded = TextureImage::load(&path)?;
+        let loaded = TextureImage::load(&path).map_err(|e| e.full_message())?;
         Ok(Self {
             path: rel,
             image: Arc::new(loaded),
@@ -248,7 +249,7 @@ mod tests {
         std::fs::create_dir_all(&dir).unwrap();
         let big = dir.join("big.png");
         image::GrayImage::new(1 << 15, 2).save(&big).unwrap();
-        let e = TextureImage::load(&big).unwrap_err();
+        let e = TextureImage::load(&big).unwrap_err().to_string();
         assert!(e.contains("32768×2 pixels"), "{e}");
         let ok = dir.join("ok.png");
         image::GrayImage::from_fn(4, 4, |x, _| image::Luma([x as u8 * 60]))
@@ -258,7 +259,9 @@ mod tests {
         assert!(t.gray && t.width == 4 && t.rgba.len() == 64);
         let junk = dir.join("junk.png");
         std::fs::write(&junk, b"not an image").unwrap();
-        assert!(TextureImage::load(&junk).unwrap_err().contains("cannot read"));
+        let e = TextureImage::load(&junk).unwrap_err();
+        assert!(e.to_string().contains("cannot read"), "{e}");
+        assert!(std::error::Error::source(&e).is_some(), "the decoder's error is kept");
         std::fs::remove_dir_all(&dir).ok();
     }
 }

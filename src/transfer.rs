@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use crate::color_ramp::ColorRamp;
+use crate::image_file::{decode_bounded, ImageFileError};
 
 /// Texels per layer unless the style says otherwise (the paper's figure).
 pub const DEFAULT_TEXELS: u32 = 128;
@@ -93,7 +94,7 @@ impl TransferFn {
     /// Loads a 1D transfer image (any width, any height; rows are averaged).
     /// Only a regular file is read; its size and dimensions are checked
     /// against the limits above before any pixel is decoded.
-    pub fn from_image(path: &Path) -> Result<Self, String> {
+    pub fn from_image(path: &Path) -> Result<Self, ImageFileError> {
         let what = format!("transfer image {}", path.display());
         let img = decode_bounded(
             path,
@@ -105,7 +106,7 @@ impl TransferFn {
         let luma = img.to_luma32f();
         let (w, h) = luma.dimensions();
         if w < 2 {
-            return Err(format!("{what} is {w} pixel(s) wide: need at least 2"));
+            return Err(ImageFileError::Narrow { what, width: w });
         }
         let samples = (0..w)
             .map(|x| (0..h).map(|y| luma.get_pixel(x, y).0[0] as f64).sum::<f64>() / h as f64)
@@ -224,44 +225,6 @@ pub fn monotone_tangents(pts: &[[f64; 2]]) -> Vec<f64> {
     m
 }
 
-/// Decodes an image file someone sent: only a regular file of at most
-/// `max_bytes`, whose dimensions (read from its header) are at most `max`
-/// before any pixel is decoded, decoded with `max_alloc` as the decoder's
-/// limit. Errors start with `what` (e.g. "transfer image PATH").
-pub fn decode_bounded(
-    path: &Path,
-    what: &str,
-    max_bytes: u64,
-    max: [u32; 2],
-    max_alloc: u64,
-) -> Result<image::DynamicImage, String> {
-    let bytes = crate::confine::read_bounded(path, max_bytes).map_err(|e| match e {
-        crate::confine::ReadError::Confine(crate::confine::ConfineError::Io(e)) => format!("cannot read {what}: {e}"),
-        e => format!("{what} {e}"),
-    })?;
-    let reader = || {
-        image::ImageReader::new(std::io::Cursor::new(&bytes))
-            .with_guessed_format()
-            .map_err(|e| format!("cannot read {what}: {e}"))
-    };
-    let (w, h) = reader()?
-        .into_dimensions()
-        .map_err(|e| format!("cannot read {what}: {e}"))?;
-    if w > max[0] || h > max[1] || w == 0 || h == 0 {
-        return Err(format!(
-            "{what} is {w}×{h} pixels; at most {}×{} is read, and not an empty one",
-            max[0], max[1]
-        ));
-    }
-    let mut limits = image::Limits::default();
-    limits.max_image_width = Some(max[0]);
-    limits.max_image_height = Some(max[1]);
-    limits.max_alloc = Some(max_alloc);
-    let mut r = reader()?;
-    r.limits(limits);
-    r.decode().map_err(|e| format!("cannot read {what}: {e}"))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -275,7 +238,7 @@ mod tests {
         image::GrayImage::new(1 << 24, 1).save(&wide).unwrap();
         assert!(std::fs::metadata(&wide).unwrap().len() < 1 << 20);
         let t = std::time::Instant::now();
-        let e = TransferFn::from_image(&wide).unwrap_err();
+        let e = TransferFn::from_image(&wide).unwrap_err().to_string();
         assert!(
             e.contains("16777216×1 pixels") && e.contains("at most 65536×4096"),
             "{e}"
@@ -289,7 +252,7 @@ mod tests {
                 .status()
                 .unwrap()
                 .success());
-            let e = TransferFn::from_image(&fifo).unwrap_err();
+            let e = TransferFn::from_image(&fifo).unwrap_err().to_string();
             assert!(e.contains("is a FIFO, not a regular file"), "{e}");
         }
         // Clones share the samples.

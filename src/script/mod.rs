@@ -199,7 +199,7 @@ pub fn run(session: &mut Session, script: &Script, out: &Path) -> Result<ScriptO
                         overlay::draw_trace(&mut img, t);
                     }
                 }
-                crate::output::write_png(&p, &img).map_err(|m| fail(anyhow::anyhow!(m)))?;
+                crate::output::write_png(&p, &img).map_err(|e| fail(e.into()))?;
                 written.screenshots.push(p);
             }
             Action::SaveStyle(path) => {

@@ -467,7 +467,7 @@ impl TransferEntry {
         // read other files (see src/confine.rs).
         let path = crate::confine::resolve_inside(base, &rel)
             .map_err(|e| FormatError::new("image", format!("transfer image {:?} {e}", rel.display().to_string())))?;
-        TransferFn::from_image(&path).map_err(|m| FormatError::new("image", m))
+        TransferFn::from_image(&path).map_err(|e| FormatError::new("image", e.full_message()))
     }
 }
 

@@ -242,7 +242,7 @@ pub fn start(session: &Session, r: ExportRequest) -> Result<ExportJob> {
         .name("export".into())
         .spawn(move || -> Result<()> {
             let report = app::render_scene(scene, style, &job)?;
-            crate::output::write_png(&path, &report.image).map_err(anyhow::Error::msg)
+            Ok(crate::output::write_png(&path, &report.image)?)
         })
         .context("starting the export")?;
     Ok(ExportJob {

@@ -412,7 +412,7 @@ fn transfer_editor(ui: &mut Ui, st: &mut PanelState, t: &TransferFn) -> Option<T
             if ui.button("Load").clicked() {
                 match TransferFn::from_image(std::path::Path::new(st.image_path.trim())) {
                     Ok(f) => result = Some(f),
-                    Err(e) => st.message = Some((e, true)),
+                    Err(e) => st.message = Some((e.full_message(), true)),
                 }
             }
         });

@@ -55,13 +55,13 @@ pub fn read(path: &Path) -> Result<File, LoadError> {
             what: format!("the file has {len} bytes"),
             limit,
         },
-        ReadError::Confine(ConfineError::Io(e)) => LoadError::Read {
+        ReadError::Confine(ConfineError::Io(source)) => LoadError::Read {
             path: path.to_owned(),
-            message: e.to_string(),
+            source,
         },
-        ReadError::Confine(e) => LoadError::Read {
+        ReadError::Confine(why) => LoadError::Refused {
             path: path.to_owned(),
-            message: format!("the path {e}"),
+            why,
         },
     })?;
     let parse = |message: String| LoadError::Parse {

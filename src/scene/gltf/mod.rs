@@ -31,8 +31,17 @@ use super::Scene;
 
 #[derive(Debug, thiserror::Error)]
 pub enum LoadError {
-    #[error("{path}: cannot read: {message}")]
-    Read { path: PathBuf, message: String },
+    #[error("{path}: cannot read")]
+    Read {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{path}: cannot read: the path {why}")]
+    Refused {
+        path: PathBuf,
+        why: crate::confine::ConfineError,
+    },
     #[error("{path}: not a valid glTF 2.0 file: {message}")]
     Parse { path: PathBuf, message: String },
     #[error("{path}: requires the extension {extension}, which projtex does not support{hint}")]
@@ -43,6 +52,14 @@ pub enum LoadError {
     },
     #[error("{path}: cannot load buffers: {message}")]
     Buffers { path: PathBuf, message: String },
+    /// A buffer's file that cannot be read; `what` names the buffer.
+    #[error("{path}: cannot load buffers: {what}")]
+    BufferFile {
+        path: PathBuf,
+        what: String,
+        #[source]
+        source: std::io::Error,
+    },
     #[error("{path}: {what}")]
     Malformed { path: PathBuf, what: String },
     #[error("{path}: {what} (limit {limit}; see docs/reliability.md)")]
@@ -57,6 +74,7 @@ pub(crate) enum Problem {
     Malformed(String),
     Limit { what: String, limit: u64 },
     Buffers(String),
+    BufferFile { what: String, source: std::io::Error },
 }
 
 impl Problem {
@@ -66,6 +84,7 @@ impl Problem {
             Problem::Malformed(what) => LoadError::Malformed { path, what },
             Problem::Limit { what, limit } => LoadError::Limit { path, what, limit },
             Problem::Buffers(message) => LoadError::Buffers { path, message },
+            Problem::BufferFile { what, source } => LoadError::BufferFile { path, what, source },
         }
     }
 }

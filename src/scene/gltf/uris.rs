@@ -60,8 +60,15 @@ fn load_buffer(k: usize, buffer: &gltf_json::Buffer, base: &Path, bin: Option<&[
         return Ok(data);
     }
     let path = relative_path(uri).map_err(at)?;
-    let real = confine::resolve_inside(base, Path::new(&path)).map_err(|e| at(confine_message(e)))?;
-    confine::read_prefix(&real, len).map_err(|e| at(confine_message(e)))
+    let refused = |e: ConfineError| match e {
+        ConfineError::Io(source) => Problem::BufferFile {
+            what: format!("buffers[{k}].uri {}", shown(uri)),
+            source,
+        },
+        e => at(confine_message(e)),
+    };
+    let real = confine::resolve_inside(base, Path::new(&path)).map_err(refused)?;
+    confine::read_prefix(&real, len).map_err(refused)
 }
 
 fn confine_message(e: ConfineError) -> String {
