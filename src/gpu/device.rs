@@ -35,6 +35,148 @@ pub struct Device {
     pub(super) lifetimes: super::lifetime::Lifetimes,
 }
 
+/// A physical device with a graphics+compute queue family (that can
+/// present, where a window asks): what picking one learns of it.
+struct Candidate {
+    physical: vk::PhysicalDevice,
+    properties: vk::PhysicalDeviceProperties,
+    name: String,
+    queue_family: u32,
+    /// Of the queue family's timestamps; 0 when it has none.
+    timestamp_bits: u32,
+}
+
+/// The devices projtex could run on.
+fn candidates(instance: &Instance, surface: Option<&Surface>) -> Result<Vec<Candidate>, GpuError> {
+    // SAFETY: queries on a live instance.
+    let physicals = unsafe { instance.raw.enumerate_physical_devices() }.call("vkEnumeratePhysicalDevices")?;
+    let mut found = Vec::new();
+    for physical in physicals {
+        // SAFETY: `physical` comes from this instance.
+        let properties = unsafe { instance.raw.get_physical_device_properties(physical) };
+        let name = properties
+            .device_name_as_c_str()
+            .map(|c| c.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        // SAFETY: as above.
+        let families = unsafe { instance.raw.get_physical_device_queue_family_properties(physical) };
+        let Some(family) = families.iter().position(|f| {
+            f.queue_flags
+                .contains(vk::QueueFlags::GRAPHICS | vk::QueueFlags::COMPUTE)
+        }) else {
+            continue;
+        };
+        let presents = surface
+            .is_none_or(|sf| sf.can_present(physical, family as u32) && has_swapchain_extension(instance, physical));
+        if presents {
+            found.push(Candidate {
+                physical,
+                properties,
+                name,
+                queue_family: family as u32,
+                timestamp_bits: families[family].timestamp_valid_bits,
+            });
+        }
+    }
+    Ok(found)
+}
+
+/// The device whose name contains `want` (case-insensitive) if given, else
+/// the most capable candidate; it must support Vulkan 1.2.
+fn pick(instance: &Instance, want: Option<&str>, surface: Option<&Surface>) -> Result<Candidate, GpuError> {
+    let candidates = candidates(instance, surface)?;
+    let names: Vec<String> = candidates.iter().map(|c| c.name.clone()).collect();
+    let chosen = match want {
+        Some(w) => {
+            let w = w.to_lowercase();
+            candidates
+                .into_iter()
+                .find(|c| c.name.to_lowercase().contains(&w))
+                .ok_or_else(|| GpuError::NoDevice(format!("no device matches --device {w:?}; available: {names:?}")))?
+        }
+        None => candidates
+            .into_iter()
+            .min_by_key(|c| type_rank(c.properties.device_type))
+            .ok_or_else(|| {
+                GpuError::NoDevice(if surface.is_some() {
+                    "no device with a graphics and compute queue that can present to the window".into()
+                } else {
+                    "no device with a graphics and compute queue".into()
+                })
+            })?,
+    };
+    let version = chosen.properties.api_version;
+    if version < vk::API_VERSION_1_2 {
+        return Err(GpuError::MissingFeature {
+            on: chosen.name,
+            feature: format!(
+                "Vulkan 1.2, which projtex needs (it supports {}.{})",
+                vk::api_version_major(version),
+                vk::api_version_minor(version)
+            ),
+        });
+    }
+    Ok(chosen)
+}
+
+/// The optional features to enable: those of the two that indirect
+/// multi-draws need which the device has, and whether it has
+/// `shaderDrawParameters`. Enabling a feature changes nothing for code that
+/// does not use it.
+fn optional_features(instance: &Instance, physical: vk::PhysicalDevice) -> (vk::PhysicalDeviceFeatures, bool) {
+    // SAFETY: `physical` comes from this instance.
+    let supported = unsafe { instance.raw.get_physical_device_features(physical) };
+    let features = vk::PhysicalDeviceFeatures {
+        multi_draw_indirect: supported.multi_draw_indirect,
+        draw_indirect_first_instance: supported.draw_indirect_first_instance,
+        ..Default::default()
+    };
+    let mut v11 = vk::PhysicalDeviceVulkan11Features::default();
+    let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut v11);
+    // SAFETY: core 1.1 query on a 1.2 device.
+    unsafe { instance.raw.get_physical_device_features2(physical, &mut f2) };
+    (features, v11.shader_draw_parameters == vk::TRUE)
+}
+
+/// The driver's name and version text, e.g. "llvmpipe Mesa 22.3.6".
+fn driver_name(instance: &Instance, physical: vk::PhysicalDevice) -> String {
+    let mut driver = vk::PhysicalDeviceDriverProperties::default();
+    let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver);
+    // SAFETY: core 1.1 query on a 1.2 device.
+    unsafe { instance.raw.get_physical_device_properties2(physical, &mut props2) };
+    let text = |c: Result<&std::ffi::CStr, _>| c.map(|c| c.to_string_lossy().into_owned()).unwrap_or_default();
+    format!(
+        "{} {}",
+        text(driver.driver_name_as_c_str()),
+        text(driver.driver_info_as_c_str())
+    )
+    .trim()
+    .to_owned()
+}
+
+/// A logical device between its creation and its `Device`: destroyed if
+/// opening fails on the way.
+struct OpenedDevice(Option<ash::Device>);
+
+impl OpenedDevice {
+    fn get(&self) -> &ash::Device {
+        self.0.as_ref().expect("held until into_inner")
+    }
+
+    fn into_inner(mut self) -> ash::Device {
+        self.0.take().expect("held until into_inner")
+    }
+}
+
+impl Drop for OpenedDevice {
+    fn drop(&mut self) {
+        if let Some(d) = self.0.take() {
+            // SAFETY: nothing was created from the device yet.
+            unsafe { d.destroy_device(None) };
+        }
+    }
+}
+
 /// Preference when no device is named: real GPUs first, lavapipe last.
 fn type_rank(t: vk::PhysicalDeviceType) -> u32 {
     match t {
@@ -60,142 +202,61 @@ impl Device {
     }
 
     fn open(instance: Arc<Instance>, want: Option<&str>, surface: Option<&Surface>) -> Result<Arc<Self>, GpuError> {
-        // SAFETY: queries on a live instance.
-        let physicals = unsafe { instance.raw.enumerate_physical_devices() }.call("vkEnumeratePhysicalDevices")?;
-        let mut candidates = Vec::new();
-        for pd in physicals {
-            // SAFETY: `pd` comes from this instance.
-            let props = unsafe { instance.raw.get_physical_device_properties(pd) };
-            let name = props
-                .device_name_as_c_str()
-                .map(|c| c.to_string_lossy().into_owned())
-                .unwrap_or_default();
-            // SAFETY: as above.
-            let families = unsafe { instance.raw.get_physical_device_queue_family_properties(pd) };
-            let family = families.iter().position(|f| {
-                f.queue_flags
-                    .contains(vk::QueueFlags::GRAPHICS | vk::QueueFlags::COMPUTE)
-            });
-            let presents = match (surface, family) {
-                (Some(sf), Some(k)) => sf.can_present(pd, k as u32) && has_swapchain_extension(&instance, pd),
-                _ => true,
-            };
-            if let (Some(family), true) = (family, presents) {
-                candidates.push((pd, props, name, family as u32, families[family].timestamp_valid_bits));
-            }
-        }
-        let names: Vec<String> = candidates.iter().map(|c| c.2.clone()).collect();
-        let chosen = match want {
-            Some(w) => {
-                let w = w.to_lowercase();
-                candidates
-                    .into_iter()
-                    .find(|c| c.2.to_lowercase().contains(&w))
-                    .ok_or_else(|| {
-                        GpuError::NoDevice(format!("no device matches --device {w:?}; available: {names:?}"))
-                    })?
-            }
-            None => candidates
-                .into_iter()
-                .min_by_key(|c| type_rank(c.1.device_type))
-                .ok_or_else(|| {
-                    GpuError::NoDevice(if surface.is_some() {
-                        "no device with a graphics and compute queue that can present to the window".into()
-                    } else {
-                        "no device with a graphics and compute queue".into()
-                    })
-                })?,
-        };
-        let (physical, properties, name, queue_family, ts_bits) = chosen;
-        if properties.api_version < vk::API_VERSION_1_2 {
-            return Err(GpuError::MissingFeature {
-                on: name,
-                feature: format!(
-                    "Vulkan 1.2, which projtex needs (it supports {}.{})",
-                    vk::api_version_major(properties.api_version),
-                    vk::api_version_minor(properties.api_version)
-                ),
-            });
-        }
+        let chosen = pick(&instance, want, surface)?;
+        Self::create(instance, chosen, surface.is_some())
+    }
+
+    /// Opens the logical device of `c` with its one queue and the memory
+    /// allocator; `presents` enables VK_KHR_swapchain.
+    fn create(instance: Arc<Instance>, c: Candidate, presents: bool) -> Result<Arc<Self>, GpuError> {
         let priorities = [1.0f32];
         let queue_info = [vk::DeviceQueueCreateInfo::default()
-            .queue_family_index(queue_family)
+            .queue_family_index(c.queue_family)
             .queue_priorities(&priorities)];
-        // SAFETY: `physical` comes from this instance.
-        let supported = unsafe { instance.raw.get_physical_device_features(physical) };
-        // Enabling a feature changes nothing for code that does not use it.
-        let features = vk::PhysicalDeviceFeatures {
-            multi_draw_indirect: supported.multi_draw_indirect,
-            draw_indirect_first_instance: supported.draw_indirect_first_instance,
-            ..Default::default()
+        let (features, shader_draw_parameters) = optional_features(&instance, c.physical);
+        let extensions = match presents {
+            true => vec![ash::khr::swapchain::NAME.as_ptr()],
+            false => Vec::new(),
         };
-        let extensions = match surface {
-            Some(_) => vec![ash::khr::swapchain::NAME.as_ptr()],
-            None => Vec::new(),
-        };
-        let mut v11_supported = vk::PhysicalDeviceVulkan11Features::default();
-        let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut v11_supported);
-        // SAFETY: core 1.1 query on a 1.2 device.
-        unsafe { instance.raw.get_physical_device_features2(physical, &mut f2) };
-        let shader_draw_parameters = v11_supported.shader_draw_parameters == vk::TRUE;
         let mut v11 = vk::PhysicalDeviceVulkan11Features::default().shader_draw_parameters(shader_draw_parameters);
         let info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queue_info)
             .enabled_extension_names(&extensions)
             .enabled_features(&features)
             .push_next(&mut v11);
-        // SAFETY: `info` points at locals alive for the call.
-        let raw = unsafe { instance.raw.create_device(physical, &info, None) }.call("vkCreateDevice")?;
-        // SAFETY: the family was requested with one queue above.
-        let queue = unsafe { raw.get_device_queue(queue_family, 0) };
-        let mut driver_props = vk::PhysicalDeviceDriverProperties::default();
-        let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver_props);
-        // SAFETY: core 1.1 query on a 1.2 device.
-        unsafe { instance.raw.get_physical_device_properties2(physical, &mut props2) };
-        let driver = format!(
-            "{} {}",
-            driver_props
-                .driver_name_as_c_str()
-                .map(|c| c.to_string_lossy().into_owned())
-                .unwrap_or_default(),
-            driver_props
-                .driver_info_as_c_str()
-                .map(|c| c.to_string_lossy().into_owned())
-                .unwrap_or_default()
-        );
+        // SAFETY: `info` points at locals alive for the call; the guard owns
+        // the device until `Self` does.
+        let raw = OpenedDevice(Some(
+            unsafe { instance.raw.create_device(c.physical, &info, None) }.call("vkCreateDevice")?,
+        ));
         let allocator = Allocator::new(&AllocatorCreateDesc {
             instance: instance.raw.clone(),
-            device: raw.clone(),
-            physical_device: physical,
+            device: raw.get().clone(),
+            physical_device: c.physical,
             debug_settings: Default::default(),
             buffer_device_address: false,
             allocation_sizes: Default::default(),
-        });
-        let allocator = match allocator {
-            Ok(a) => a,
-            Err(e) => {
-                // SAFETY: nothing was created from the device yet.
-                unsafe { raw.destroy_device(None) };
-                return Err(GpuError::Alloc {
-                    what: "the allocator".into(),
-                    message: e.to_string(),
-                });
-            }
-        };
+        })
+        .map_err(|e| GpuError::Alloc {
+            what: "the allocator".into(),
+            message: e.to_string(),
+        })?;
+        let raw = raw.into_inner();
+        // SAFETY: the family was requested with one queue above.
+        let queue = unsafe { raw.get_device_queue(c.queue_family, 0) };
         let debug = instance
             .debug_utils
             .then(|| ash::ext::debug_utils::Device::new(&instance.raw, &raw));
-        let timestamp_period_ns = (ts_bits > 0).then_some(properties.limits.timestamp_period as f64);
         let device = Arc::new(Self {
             raw,
+            driver: driver_name(&instance, c.physical),
+            physical: c.physical,
+            timestamp_period_ns: (c.timestamp_bits > 0).then_some(c.properties.limits.timestamp_period as f64),
+            properties: c.properties,
+            name: c.name,
             instance,
-            physical,
-            properties,
-            name,
-            driver: driver.trim().to_owned(),
             queue,
-            queue_family,
-            timestamp_period_ns,
+            queue_family: c.queue_family,
             features,
             shader_draw_parameters,
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
