@@ -33,14 +33,7 @@ enum Command {
     /// Open a window to select parts, shape their gradients and save the style.
     View(ViewArgs),
     /// Print a scene's counts and per-object bounds.
-    Info {
-        /// A .gltf or .glb file; the built-in assembly when left out.
-        scene: Option<PathBuf>,
-        #[arg(long)]
-        json: bool,
-        #[command(flatten)]
-        segment: SegmentArg,
-    },
+    Info(InfoArgs),
 }
 
 #[derive(Subcommand)]
@@ -63,8 +56,12 @@ enum BenchCommand {
     Segment(projtex::bench::segment::Args),
 }
 
+// The scene that `render`, `view` and `info` load. Flattened last in each,
+// so that `--segment` stays the last option of their help.
 #[derive(clap::Args)]
-struct SegmentArg {
+struct SceneArgs {
+    /// A .gltf or .glb file; the built-in assembly when left out.
+    scene: Option<PathBuf>,
     /// Split every mesh object into parts after loading: `components`
     /// (connected after welding coincident vertices) or `angle=DEG` (also
     /// at edges sharper than DEG degrees). Parts are named NAME#K.
@@ -88,8 +85,6 @@ struct ViewFlags {
 
 #[derive(clap::Args)]
 struct RenderArgs {
-    /// A .gltf or .glb file; the built-in assembly when left out.
-    scene: Option<PathBuf>,
     #[arg(long, default_value = "projtex.png")]
     out: PathBuf,
     /// Image width [default: 1024, or the script's viewport].
@@ -171,13 +166,11 @@ struct RenderArgs {
     #[arg(long)]
     script: Option<PathBuf>,
     #[command(flatten)]
-    segment: SegmentArg,
+    scene: SceneArgs,
 }
 
 #[derive(clap::Args)]
 struct ViewArgs {
-    /// A .gltf or .glb file; the built-in assembly when left out.
-    scene: Option<PathBuf>,
     /// A style file to start from and save to (it need not exist yet).
     #[arg(long)]
     style: Option<PathBuf>,
@@ -207,184 +200,210 @@ struct ViewArgs {
     #[command(flatten)]
     view: ViewFlags,
     #[command(flatten)]
-    segment: SegmentArg,
+    scene: SceneArgs,
+}
+
+#[derive(clap::Args)]
+struct InfoArgs {
+    #[arg(long)]
+    json: bool,
+    #[command(flatten)]
+    scene: SceneArgs,
 }
 
 fn run() -> Result<ExitCode> {
-    let cli = Cli::parse();
-    match cli.command {
-        Command::Bench { which } => {
-            match which {
-                BenchCommand::Accuracy(a) => projtex::bench::accuracy::run(&a)?,
-                BenchCommand::Draws(a) => projtex::bench::draws::run(&a)?,
-                BenchCommand::Enhance(a) => projtex::bench::enhance::run(&a)?,
-                BenchCommand::Obb(a) => projtex::bench::obb::run(&a)?,
-                BenchCommand::Defaults(a) => projtex::bench::defaults::run(&a)?,
-                BenchCommand::Shading(a) => projtex::bench::shading::run(&a)?,
-                BenchCommand::Overhead(a) => projtex::bench::overhead::run(&a)?,
-                BenchCommand::Segment(a) => projtex::bench::segment::run(&a)?,
+    match Cli::parse().command {
+        Command::Render(a) => render(&a),
+        Command::Bench { which } => bench(which),
+        Command::View(a) => view(a),
+        Command::Info(a) => info(&a),
+    }
+}
+
+fn bench(which: BenchCommand) -> Result<ExitCode> {
+    match which {
+        BenchCommand::Accuracy(a) => projtex::bench::accuracy::run(&a)?,
+        BenchCommand::Draws(a) => projtex::bench::draws::run(&a)?,
+        BenchCommand::Enhance(a) => projtex::bench::enhance::run(&a)?,
+        BenchCommand::Obb(a) => projtex::bench::obb::run(&a)?,
+        BenchCommand::Defaults(a) => projtex::bench::defaults::run(&a)?,
+        BenchCommand::Shading(a) => projtex::bench::shading::run(&a)?,
+        BenchCommand::Overhead(a) => projtex::bench::overhead::run(&a)?,
+        BenchCommand::Segment(a) => projtex::bench::segment::run(&a)?,
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn view(a: ViewArgs) -> Result<ExitCode> {
+    projtex::view::run(projtex::view::ViewArgs {
+        scene: a.scene.scene,
+        style: a.style,
+        size: [a.width, a.height],
+        device: a.device,
+        present: a.present,
+        validate: a.validate,
+        segment: a.scene.segment,
+        orbit: a.camera.or(a.view.view.map(|v| v.orbit())),
+        projection: a.view.projection,
+        samples: a.samples,
+    })
+}
+
+fn info(a: &InfoArgs) -> Result<ExitCode> {
+    let s = app::load_scene_segmented(a.scene.scene.as_deref(), a.scene.segment)?;
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&app::info_json(&s))?);
+        return Ok(ExitCode::SUCCESS);
+    }
+    let st = &s.stats;
+    println!(
+        "{}: {} objects, {} draws, {} vertices, {} triangles",
+        s.name,
+        s.objects.len(),
+        st.draws,
+        st.vertices,
+        st.triangles
+    );
+    for n in &s.notes {
+        println!("note: {n}");
+    }
+    if let Some(g) = &s.segmentation {
+        println!(
+            "segmented ({}): {} objects split into {}, {} objects now, {:.1} ms",
+            g.mode, g.split_objects, g.segments_made, g.objects_after, g.total_ms
+        );
+    }
+    println!(
+        "{:>5}  {:<32} {:>6}  {:>34}  {:>34}",
+        "id", "name", "draws", "aabb size", "obb extents"
+    );
+    for o in &s.objects {
+        let a = o.aabb.size();
+        let e = o.obb.half_extents * 2.0;
+        println!(
+            "{:>5}  {:<32} {:>6}  {:>10.4} {:>10.4} {:>10.4}  {:>10.4} {:>10.4} {:>10.4}",
+            o.id,
+            o.name,
+            o.draws.len(),
+            a.x,
+            a.y,
+            a.z,
+            e.x,
+            e.y,
+            e.z
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn render(a: &RenderArgs) -> Result<ExitCode> {
+    let script = match &a.script {
+        Some(p) => Some(projtex::script::Script::load(p)?),
+        None => None,
+    };
+    let [width, height] = extent(a, script.as_ref())?;
+    let job = render_job(a, script.as_ref(), [width, height]);
+    let mut report = match &script {
+        Some(s) => {
+            let (report, written) = projtex::script::render(&job, s, &a.out)?;
+            for p in written.screenshots.iter().chain(&written.styles) {
+                eprintln!("wrote {}", p.display());
             }
-            Ok(ExitCode::SUCCESS)
+            report
         }
-        Command::View(a) => projtex::view::run(projtex::view::ViewArgs {
-            scene: a.scene,
-            style: a.style,
-            size: [a.width, a.height],
-            device: a.device,
-            present: a.present,
-            validate: a.validate,
-            segment: a.segment.segment,
-            orbit: a.camera.or(a.view.view.map(|v| v.orbit())),
-            projection: a.view.projection,
-            samples: a.samples,
-        }),
-        Command::Info { scene, json, segment } => {
-            let s = app::load_scene_segmented(scene.as_deref(), segment.segment)?;
-            if json {
-                println!("{}", serde_json::to_string_pretty(&app::info_json(&s))?);
-            } else {
-                let st = &s.stats;
-                println!(
-                    "{}: {} objects, {} draws, {} vertices, {} triangles",
-                    s.name,
-                    s.objects.len(),
-                    st.draws,
-                    st.vertices,
-                    st.triangles
-                );
-                for n in &s.notes {
-                    println!("note: {n}");
-                }
-                if let Some(g) = &s.segmentation {
-                    println!(
-                        "segmented ({}): {} objects split into {}, {} objects now, {:.1} ms",
-                        g.mode, g.split_objects, g.segments_made, g.objects_after, g.total_ms
-                    );
-                }
-                println!(
-                    "{:>5}  {:<32} {:>6}  {:>34}  {:>34}",
-                    "id", "name", "draws", "aabb size", "obb extents"
-                );
-                for o in &s.objects {
-                    let a = o.aabb.size();
-                    let e = o.obb.half_extents * 2.0;
-                    println!(
-                        "{:>5}  {:<32} {:>6}  {:>10.4} {:>10.4} {:>10.4}  {:>10.4} {:>10.4} {:>10.4}",
-                        o.id,
-                        o.name,
-                        o.draws.len(),
-                        a.x,
-                        a.y,
-                        a.z,
-                        e.x,
-                        e.y,
-                        e.z
-                    );
-                }
-            }
-            Ok(ExitCode::SUCCESS)
+        None => app::render(&job)?,
+    };
+    if a.legend {
+        let unit = a.legend_unit.unwrap_or(match a.scene.scene {
+            Some(_) => projtex::legend::SceneUnit::METRE,
+            None => projtex::legend::SceneUnit::MILLIMETRE,
+        });
+        let scale = projtex::legend::pixels_per_unit(&report.camera, report.image.height());
+        projtex::legend::draw(&mut report.image, &report.resolved, unit, scale).map_err(anyhow::Error::msg)?;
+    }
+    projtex::output::write_png(&a.out, &report.image)?;
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&report.to_json(&a.out))?);
+    } else {
+        eprintln!(
+            "wrote {} ({}×{}, {} objects, {} triangles) on {}",
+            a.out.display(),
+            width,
+            height,
+            report.scene.objects.len(),
+            report.scene.stats.triangles,
+            report.device
+        );
+    }
+    if a.timings {
+        print_timings(&report);
+    }
+    let (errors, warnings) = report.validation_counts();
+    if a.validate {
+        if !a.json {
+            eprintln!("validation: {errors} error(s), {warnings} warning(s)");
         }
-        Command::Render(a) => {
-            let selection = Selection {
-                reference: a.highlight.first().copied(),
-                ids: a.highlight.clone(),
-            };
-            let script = match &a.script {
-                Some(p) => Some(projtex::script::Script::load(p)?),
-                None => None,
-            };
-            let [width, height] = extent(&a, script.as_ref())?;
-            let mut settings = projtex::render::RenderSettings::new([width, height]);
-            // A script's session picks, which needs one sample per pixel.
-            if script.is_none() {
-                settings.samples = projtex::render::settings::DEFAULT_SAMPLES;
-            }
-            if let Some(m) = a.enhance {
-                settings.enhance = m;
-            }
-            if let Some(f) = a.objects_via {
-                settings.objects = f;
-            }
-            if a.analytic_curves {
-                settings.curves = projtex::render::settings::CurveEval::Analytic;
-            }
-            let job = RenderJob {
-                scene: a.scene.clone(),
-                style: a.style.clone(),
-                settings,
-                orbit: a
-                    .camera
-                    .or(a.view.view.map(|v| v.orbit()))
-                    .or_else(|| script.as_ref().and_then(|s| s.camera)),
-                projection: a.view.projection,
-                no_edges: a.no_edges,
-                no_unsharp: a.no_unsharp,
-                shading: a.shading,
-                validate: a.validate,
-                device: a.device.clone(),
-                frames: a.frames,
-                selection,
-                segment: a.segment.segment,
-                samples: a.samples,
-                transparent: a.transparent,
-                ..RenderJob::default()
-            };
-            let mut report = match &script {
-                Some(s) => {
-                    let (report, written) = projtex::script::render(&job, s, &a.out)?;
-                    for p in written.screenshots.iter().chain(&written.styles) {
-                        eprintln!("wrote {}", p.display());
-                    }
-                    report
-                }
-                None => app::render(&job)?,
-            };
-            if a.legend {
-                let unit = a.legend_unit.unwrap_or(match a.scene {
-                    Some(_) => projtex::legend::SceneUnit::METRE,
-                    None => projtex::legend::SceneUnit::MILLIMETRE,
-                });
-                let scale = projtex::legend::pixels_per_unit(&report.camera, report.image.height());
-                projtex::legend::draw(&mut report.image, &report.resolved, unit, scale).map_err(anyhow::Error::msg)?;
-            }
-            projtex::output::write_png(&a.out, &report.image)?;
-            let (errors, warnings) = report.validation_counts();
-            if a.json {
-                println!("{}", serde_json::to_string_pretty(&report.to_json(&a.out))?);
-            } else {
-                eprintln!(
-                    "wrote {} ({}×{}, {} objects, {} triangles) on {}",
-                    a.out.display(),
-                    width,
-                    height,
-                    report.scene.objects.len(),
-                    report.scene.stats.triangles,
-                    report.device
-                );
-            }
-            if a.timings {
-                eprintln!("{:<10} {:>10}", "pass", "gpu ms");
-                let ms = |t: Option<f64>| t.map_or("n/a".into(), |m| format!("{m:.3}"));
-                for p in &report.passes {
-                    eprintln!("{:<10} {:>10}", p.name, ms(p.gpu_ms));
-                    for d in &p.dispatches {
-                        eprintln!("  {:<12} {:>8}", d.name, ms(d.gpu_ms));
-                    }
-                }
-                eprintln!("{:<10} {:>10.3}", "record", report.record_ms);
-                eprintln!("{:<10} {:>10.3}", "frame", report.frame_ms);
-            }
-            if a.validate {
-                if !a.json {
-                    eprintln!("validation: {errors} error(s), {warnings} warning(s)");
-                }
-                if errors > 0 {
-                    return Ok(ExitCode::from(3));
-                }
-            }
-            Ok(ExitCode::SUCCESS)
+        if errors > 0 {
+            return Ok(ExitCode::from(3));
         }
     }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// What `render`'s flags ask for, at `extent`.
+fn render_job(a: &RenderArgs, script: Option<&projtex::script::Script>, extent: [u32; 2]) -> RenderJob {
+    let mut settings = projtex::render::RenderSettings::new(extent);
+    // A script's session picks, which needs one sample per pixel.
+    if script.is_none() {
+        settings.samples = projtex::render::settings::DEFAULT_SAMPLES;
+    }
+    if let Some(m) = a.enhance {
+        settings.enhance = m;
+    }
+    if let Some(f) = a.objects_via {
+        settings.objects = f;
+    }
+    if a.analytic_curves {
+        settings.curves = projtex::render::settings::CurveEval::Analytic;
+    }
+    RenderJob {
+        scene: a.scene.scene.clone(),
+        style: a.style.clone(),
+        settings,
+        orbit: a
+            .camera
+            .or(a.view.view.map(|v| v.orbit()))
+            .or_else(|| script.and_then(|s| s.camera)),
+        projection: a.view.projection,
+        no_edges: a.no_edges,
+        no_unsharp: a.no_unsharp,
+        shading: a.shading,
+        validate: a.validate,
+        device: a.device.clone(),
+        frames: a.frames,
+        selection: Selection {
+            reference: a.highlight.first().copied(),
+            ids: a.highlight.clone(),
+        },
+        segment: a.scene.segment,
+        samples: a.samples,
+        transparent: a.transparent,
+        ..RenderJob::default()
+    }
+}
+
+/// `render --timings`: GPU time per pass and dispatch, then the CPU's.
+fn print_timings(report: &app::RenderReport) {
+    eprintln!("{:<10} {:>10}", "pass", "gpu ms");
+    let ms = |t: Option<f64>| t.map_or("n/a".into(), |m| format!("{m:.3}"));
+    for p in &report.passes {
+        eprintln!("{:<10} {:>10}", p.name, ms(p.gpu_ms));
+        for d in &p.dispatches {
+            eprintln!("  {:<12} {:>8}", d.name, ms(d.gpu_ms));
+        }
+    }
+    eprintln!("{:<10} {:>10.3}", "record", report.record_ms);
+    eprintln!("{:<10} {:>10.3}", "frame", report.frame_ms);
 }
 
 fn parse_samples(s: &str) -> Result<u32, String> {
