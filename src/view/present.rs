@@ -185,33 +185,60 @@ impl Presenter {
         if self.recreate || self.swapchain.is_none() {
             self.recreate_swapchain()?;
         }
-        let d = self.device.clone();
+        let (index, ui_ms) = match self.acquire()? {
+            Ok(acquired) => acquired,
+            Err(skipped) => return Ok(skipped),
+        };
+        let ui_result = self.record(index, scene.as_ref(), &ui)?;
+        // Submitted even when the UI failed to record, so that the acquire
+        // semaphore is consumed; that failure is reported after.
+        self.submit(index)?;
+        self.present(index)?;
+        ui_result?;
+        Ok(Drawn::Presented { ui_ms })
+    }
+
+    /// Waits for the next frame slot, destroys what its last frame kept
+    /// alive, and acquires a swapchain image for it: the image's index and
+    /// the GPU time of the slot's last frame, or why nothing is drawn.
+    fn acquire(&mut self) -> Result<Result<(u32, Option<f64>), Drawn>> {
+        let d = &self.device;
         let slot = &self.frames[self.next];
-        slot.wait(&d)?;
+        slot.wait(d)?;
         // Everything submitted up to this slot's frame is done with what
         // was retired before it.
         d.destroy_retired(self.serials[self.next]);
-        let ui_ms = slot.elapsed_ms(&d);
+        let ui_ms = slot.elapsed_ms(d);
         let Some(chain) = &self.swapchain else {
             // The surface itself has no area (some systems minimise so).
-            return Ok(Drawn::Minimised);
+            return Ok(Err(Drawn::Minimised));
         };
-        let index = match chain.acquire(slot.acquired.raw)? {
+        match chain.acquire(slot.acquired.raw)? {
             Acquired::OutOfDate => {
                 self.recreate = true;
-                return Ok(Drawn::OutOfDate);
+                Ok(Err(Drawn::OutOfDate))
             }
             Acquired::Image { index, suboptimal } => {
                 // Shown as it is; made again after this frame.
                 self.recreate |= suboptimal;
-                index
+                Ok(Ok((index, ui_ms)))
             }
-        };
-        let target = chain.images[index as usize];
-        let extent = chain.extent;
-        let cmd = slot.cmd;
-        // SAFETY: the slot's previous submission finished (fence above);
-        // the fence is reset only now that a submission will follow.
+        }
+    }
+
+    /// Records the slot's commands for image `index`: the clear and the
+    /// scene image's blit, then the panel's render pass, between the slot's
+    /// timestamps. The panel's recording error is the inner result, so that
+    /// the caller still submits.
+    fn record(&mut self, index: u32, scene: Option<&SceneImage<'_>>, ui: &UiFrame<'_>) -> Result<Result<()>> {
+        let d = self.device.clone();
+        let chain = self.swapchain.as_ref().context("the swapchain exists while drawing")?;
+        let (target, extent) = (chain.images[index as usize], chain.extent);
+        let slot = &self.frames[self.next];
+        let (cmd, timestamps) = (slot.cmd, slot.timestamps.as_ref().map(|q| q.raw));
+        // SAFETY: the slot's previous submission finished (its fence was
+        // waited for); the fence is reset only now that a submission will
+        // follow.
         unsafe {
             d.raw.reset_fences(&[slot.done.raw]).call("vkResetFences")?;
             d.raw
@@ -224,71 +251,16 @@ impl Presenter {
                 )
                 .call("vkBeginCommandBuffer")?;
         }
-        if let Some(q) = &slot.timestamps {
+        if let Some(q) = timestamps {
             // SAFETY: recording, outside a render pass; the pool has 2 queries.
             unsafe {
-                d.raw.cmd_reset_query_pool(cmd, q.raw, 0, 2);
+                d.raw.cmd_reset_query_pool(cmd, q, 0, 2);
                 d.raw
-                    .cmd_write_timestamp(cmd, vk::PipelineStageFlags::TOP_OF_PIPE, q.raw, 0);
+                    .cmd_write_timestamp(cmd, vk::PipelineStageFlags::TOP_OF_PIPE, q, 0);
             }
         }
         d.begin_label(cmd, "ui");
-        let barrier = |image: vk::Image, range, from: Access, to: Access| {
-            let (src, dst, b) = image_barrier(image, range, from, to, Contents::Keep);
-            // SAFETY: `cmd` is recording; the image is alive for the frame.
-            unsafe {
-                d.raw
-                    .cmd_pipeline_barrier(cmd, src, dst, vk::DependencyFlags::empty(), &[], &[], &[b])
-            };
-        };
-        // The acquire semaphore is waited for at the transfer stage, which
-        // this barrier's first scope names, so the layout change follows it.
-        let acquired = vk::ImageMemoryBarrier::default()
-            .image(target)
-            .subresource_range(color_range())
-            .old_layout(vk::ImageLayout::UNDEFINED)
-            .new_layout(vk::ImageLayout::TRANSFER_DST_OPTIMAL)
-            .dst_access_mask(vk::AccessFlags::TRANSFER_WRITE)
-            .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-            .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED);
-        // SAFETY: recording; the image was acquired for this frame.
-        unsafe {
-            d.raw.cmd_pipeline_barrier(
-                cmd,
-                vk::PipelineStageFlags::TRANSFER,
-                vk::PipelineStageFlags::TRANSFER,
-                vk::DependencyFlags::empty(),
-                &[],
-                &[],
-                &[acquired],
-            )
-        };
-        let clear = vk::ClearColorValue { float32: CLEAR };
-        // SAFETY: the image is in TRANSFER_DST layout (barrier above).
-        unsafe {
-            d.raw.cmd_clear_color_image(
-                cmd,
-                target,
-                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                &clear,
-                &[color_range()],
-            )
-        };
-        if let Some(s) = &scene {
-            barrier(target, color_range(), Access::TransferWrite, Access::TransferWrite);
-            // The output remembers its last recorded use (the display
-            // pass's write, or the previous blit), so the renderer's next
-            // frame starts from this blit's layout too.
-            if let Some((src, dst, b)) = s.image.transition_barrier(Access::TransferRead, Contents::Keep) {
-                // SAFETY: `cmd` is recording outside a render pass; the
-                // output image lives as long as the session's renderer.
-                unsafe {
-                    d.raw
-                        .cmd_pipeline_barrier(cmd, src, dst, vk::DependencyFlags::empty(), &[], &[], &[b])
-                };
-            }
-            blit(&d, cmd, s, target, extent);
-        }
+        record_image_area(&d, cmd, target, extent, scene);
         let begin = vk::RenderPassBeginInfo::default()
             .render_pass(self.render_pass.raw)
             .framebuffer(self.framebuffers[index as usize].raw)
@@ -302,15 +274,24 @@ impl Presenter {
         // SAFETY: the render pass begun above.
         unsafe { d.raw.cmd_end_render_pass(cmd) };
         d.end_label(cmd);
-        let slot = &mut self.frames[self.next];
-        if let Some(q) = &slot.timestamps {
+        if let Some(q) = timestamps {
             // SAFETY: recording, outside a render pass; query 1 was reset.
             unsafe {
                 d.raw
-                    .cmd_write_timestamp(cmd, vk::PipelineStageFlags::BOTTOM_OF_PIPE, q.raw, 1)
+                    .cmd_write_timestamp(cmd, vk::PipelineStageFlags::BOTTOM_OF_PIPE, q, 1)
             };
         }
+        Ok(ui_result)
+    }
+
+    /// Ends the slot's recording and submits it: it waits for the image's
+    /// acquisition, signals the image's `rendered` semaphore and the slot's
+    /// fence. The next frame uses the next slot.
+    fn submit(&mut self, index: u32) -> Result<()> {
+        let d = &self.device;
         let chain = self.swapchain.as_ref().context("the swapchain exists while drawing")?;
+        let slot = &mut self.frames[self.next];
+        let cmd = slot.cmd;
         let waits = [slot.acquired.raw];
         let stages = [vk::PipelineStageFlags::TRANSFER];
         let cmds = [cmd];
@@ -322,8 +303,7 @@ impl Presenter {
             .signal_semaphores(&signals)];
         // SAFETY: recording ends here; the acquire semaphore was signalled
         // by this slot's acquire and is waited for exactly once; the fence
-        // was reset above. The command buffer is submitted even when the
-        // UI failed to record, so that the semaphore is consumed.
+        // was reset when recording began.
         unsafe {
             d.raw.end_command_buffer(cmd).call("vkEndCommandBuffer")?;
             d.raw
@@ -335,10 +315,16 @@ impl Presenter {
         self.serials[self.next] = self.submitted;
         d.frame_recorded(self.submitted);
         self.next = (self.next + 1) % FRAMES_IN_FLIGHT;
+        Ok(())
+    }
+
+    /// Presents image `index`; a swapchain that no longer matches the
+    /// surface is made again before the next frame.
+    fn present(&mut self, index: u32) -> Result<()> {
+        let chain = self.swapchain.as_ref().context("the swapchain exists while drawing")?;
         let presented = chain.present(index)?;
         self.recreate |= presented.needs_recreate();
-        ui_result?;
-        Ok(Drawn::Presented { ui_ms })
+        Ok(())
     }
 }
 
@@ -369,6 +355,73 @@ fn make_swapchain(
     // The renderer's output is what every frame blits from.
     let source = crate::render::display_pass::OUTPUT_FORMAT;
     Ok(Some(Swapchain::new(device, surface, window, mode, source, old)?))
+}
+
+/// Records the clear of the acquired image `target` to the background
+/// and, with a scene image, its blit into the image area, leaving the
+/// image in TRANSFER_DST for the panel's render pass.
+fn record_image_area(
+    d: &Device,
+    cmd: vk::CommandBuffer,
+    target: vk::Image,
+    extent: vk::Extent2D,
+    scene: Option<&SceneImage<'_>>,
+) {
+    let barrier = |image: vk::Image, range, from: Access, to: Access| {
+        let (src, dst, b) = image_barrier(image, range, from, to, Contents::Keep);
+        // SAFETY: `cmd` is recording; the image is alive for the frame.
+        unsafe {
+            d.raw
+                .cmd_pipeline_barrier(cmd, src, dst, vk::DependencyFlags::empty(), &[], &[], &[b])
+        };
+    };
+    // The acquire semaphore is waited for at the transfer stage, which
+    // this barrier's first scope names, so the layout change follows it.
+    let acquired = vk::ImageMemoryBarrier::default()
+        .image(target)
+        .subresource_range(color_range())
+        .old_layout(vk::ImageLayout::UNDEFINED)
+        .new_layout(vk::ImageLayout::TRANSFER_DST_OPTIMAL)
+        .dst_access_mask(vk::AccessFlags::TRANSFER_WRITE)
+        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED);
+    // SAFETY: recording; the image was acquired for this frame.
+    unsafe {
+        d.raw.cmd_pipeline_barrier(
+            cmd,
+            vk::PipelineStageFlags::TRANSFER,
+            vk::PipelineStageFlags::TRANSFER,
+            vk::DependencyFlags::empty(),
+            &[],
+            &[],
+            &[acquired],
+        )
+    };
+    let clear = vk::ClearColorValue { float32: CLEAR };
+    // SAFETY: the image is in TRANSFER_DST layout (barrier above).
+    unsafe {
+        d.raw.cmd_clear_color_image(
+            cmd,
+            target,
+            vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+            &clear,
+            &[color_range()],
+        )
+    };
+    let Some(s) = scene else { return };
+    barrier(target, color_range(), Access::TransferWrite, Access::TransferWrite);
+    // The output remembers its last recorded use (the display pass's
+    // write, or the previous blit), so the renderer's next frame starts
+    // from this blit's layout too.
+    if let Some((src, dst, b)) = s.image.transition_barrier(Access::TransferRead, Contents::Keep) {
+        // SAFETY: `cmd` is recording outside a render pass; the output
+        // image lives as long as the session's renderer.
+        unsafe {
+            d.raw
+                .cmd_pipeline_barrier(cmd, src, dst, vk::DependencyFlags::empty(), &[], &[], &[b])
+        };
+    }
+    blit(d, cmd, s, target, extent);
 }
 
 /// Copies the scene image to the image area at equal size: NEAREST keeps
