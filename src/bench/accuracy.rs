@@ -15,7 +15,7 @@ use serde_json::json;
 
 use super::chart::{self, Chart, Scale, Series};
 use super::measure::{interleaved, Subject};
-use super::report;
+use super::report::{BenchReport, Csv, Plot, Text};
 use crate::accuracy::{compare_gbuffer, image_error, supersampled_reference, ReferenceFrame, Supersampled};
 use crate::app::load_scene;
 use crate::camera::{default_camera, Orbit};
@@ -403,31 +403,33 @@ pub fn run(args: &Args) -> Result<()> {
 }
 
 fn report(args: &Args, rows: &[Row], device: &str, extent: [u32; 2]) -> Result<()> {
-    if args.common.json {
-        report::print_json(&Report {
+    let text = Text::default()
+        .line(format!(
+            "accuracy against run time: {}×{}, median of {} interleaved frames per configuration after 2 warm-up frames, {device}",
+            extent[0], extent[1], args.frames
+        ))
+        .line(
+            "(the MSAA and anti-aliasing rows are compared through the 8-bit output image with 16 samples per pixel, box-filtered; with edges + unsharp the reference is darkened by the frame's own factor)",
+        )
+        .table(rows)?;
+    BenchReport {
+        json: Report {
             device,
             width: extent[0],
             height: extent[1],
             frames: args.frames,
             rows,
-        })?;
-    } else {
-        println!(
-            "accuracy against run time: {}×{}, median of {} interleaved frames per configuration after 2 warm-up frames, {device}",
-            extent[0], extent[1], args.frames
-        );
-        println!(
-            "(the MSAA and anti-aliasing rows are compared through the 8-bit output image with 16 samples per pixel, box-filtered; with edges + unsharp the reference is darkened by the frame's own factor)"
-        );
-        print!("{}", report::table(rows)?);
+        },
+        text,
+        csv: Csv::of(args.common.csv.as_deref(), rows)?,
+        plot: args.plot.as_deref().map(|path| Plot {
+            path,
+            charts: vec![plot(rows, extent)],
+            columns: 1,
+            panel: (1400, 900),
+        }),
     }
-    if let Some(path) = &args.common.csv {
-        report::write_csv(path, rows)?;
-    }
-    if let Some(path) = &args.plot {
-        chart::save_svg(path, &[plot(rows, extent)], 1, (1400, 900))?;
-    }
-    Ok(())
+    .emit(args.common.json)
 }
 
 /// The 16-sample reference of a scene at the default view: its G-buffer at

@@ -21,7 +21,7 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use serde::Serialize;
 
-use super::report;
+use super::report::{BenchReport, Text};
 use crate::app::{load_scene, render_scene, RenderJob};
 use crate::math::bounds::{Obb, ObbMethod};
 use crate::scene::Scene;
@@ -207,18 +207,19 @@ pub fn run(args: &Args) -> Result<()> {
     if rows.len() < 2 {
         anyhow::bail!("bench defaults: no model could be loaded from {}", dir.display());
     }
-    if args.json {
-        report::print_json(&Report {
+    BenchReport {
+        json: Report {
             notes: &notes,
             near_background_code_values: NEAR_BACKGROUND,
             weak_border_code_values: WEAK_BORDER,
             rows: &flat(&rows),
             goals: &goal_rows(&rows),
-        })?;
-    } else {
-        print!("{}", table(&rows, &notes)?);
+        },
+        text: Text::default().block(&table(&rows, &notes)?),
+        csv: None,
+        plot: None,
     }
-    Ok(())
+    .emit(args.json)
 }
 
 /// Whether the goals hold on a row: returns (near background, weak borders).
@@ -304,20 +305,19 @@ pub fn goal_rows(rows: &[Row]) -> Vec<GoalRow> {
 }
 
 pub fn table(rows: &[Row], notes: &[String]) -> Result<String> {
-    let mut s = String::new();
-    for n in notes {
-        s += &format!("note: {n}\n");
-    }
-    s += &format!(
-        "object pixels within {NEAR_BACKGROUND}/255 of the background, and borders between objects whose tones differ\nby less than {WEAK_BORDER}/255 (neighbouring pixel pairs), without edges and unsharp masking\n\n"
-    );
-    s += &report::table_grouped(&flat(rows), |a, b| a.model == b.model)?;
-    s += &format!(
-        "\ngoals for auto: near background <= {:.0}% on every model, weak borders at most half the paper's, obb worst <= {OBB_GOAL}\n\n",
-        100.0 * NEAR_BACKGROUND_GOAL
-    );
-    s += &report::table(&goal_rows(rows))?;
-    Ok(s)
+    let text = notes
+        .iter()
+        .fold(Text::default(), |t, n| t.line(format!("note: {n}")))
+        .line(format!(
+            "object pixels within {NEAR_BACKGROUND}/255 of the background, and borders between objects whose tones differ\nby less than {WEAK_BORDER}/255 (neighbouring pixel pairs), without edges and unsharp masking\n"
+        ))
+        .grouped(&flat(rows), |a, b| a.model == b.model)?
+        .line(format!(
+            "\ngoals for auto: near background <= {:.0}% on every model, weak borders at most half the paper's, obb worst <= {OBB_GOAL}\n",
+            100.0 * NEAR_BACKGROUND_GOAL
+        ))
+        .table(&goal_rows(rows))?;
+    Ok(text.as_str().to_owned())
 }
 
 #[cfg(test)]

@@ -15,7 +15,7 @@ use serde::Serialize;
 
 use super::datasets::generate;
 use super::measure::progress;
-use super::report;
+use super::report::{BenchReport, Csv, Text};
 use super::shading::per_object_style;
 use crate::app::load_scene;
 use crate::camera::{default_camera, Orbit};
@@ -207,8 +207,24 @@ pub fn run(args: &Args) -> Result<()> {
 }
 
 fn report(args: &Args, rows: &[Row], device: &str, crossover: Option<usize>) -> Result<()> {
-    if args.common.json {
-        report::print_json(&Report {
+    let text = Text::default()
+        .line(format!(
+            "object feeds: {}×{}, enhancement {}, median of {} interleaved frames after 2 warm-up frames, {device}",
+            args.width,
+            args.height,
+            if args.no_enhance { "off" } else { "on" },
+            args.frames
+        ))
+        .grouped(rows, |a, b| a.scene == b.scene)?
+        .line(match crossover {
+            Some(n) => format!(
+                "indirect is no slower than push from {n} objects up (auto switches at {})",
+                ObjectFeed::AUTO_CROSSOVER
+            ),
+            None => "indirect was slower than push at the largest count measured".into(),
+        });
+    BenchReport {
+        json: Report {
             device,
             width: args.width,
             height: args.height,
@@ -216,28 +232,12 @@ fn report(args: &Args, rows: &[Row], device: &str, crossover: Option<usize>) -> 
             enhance: !args.no_enhance,
             crossover_objects: crossover,
             rows,
-        })?;
-    } else {
-        println!(
-            "object feeds: {}×{}, enhancement {}, median of {} interleaved frames after 2 warm-up frames, {device}",
-            args.width,
-            args.height,
-            if args.no_enhance { "off" } else { "on" },
-            args.frames
-        );
-        print!("{}", report::table_grouped(rows, |a, b| a.scene == b.scene)?);
-        match crossover {
-            Some(n) => println!(
-                "indirect is no slower than push from {n} objects up (auto switches at {})",
-                ObjectFeed::AUTO_CROSSOVER
-            ),
-            None => println!("indirect was slower than push at the largest count measured"),
-        }
+        },
+        text,
+        csv: Csv::of(args.common.csv.as_deref(), rows)?,
+        plot: None,
     }
-    if let Some(path) = &args.common.csv {
-        report::write_csv(path, rows)?;
-    }
-    Ok(())
+    .emit(args.common.json)
 }
 
 #[cfg(test)]

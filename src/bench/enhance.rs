@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 
 use super::chart::{self, Chart, Scale, Series};
 use super::measure::{interleaved, Subject};
-use super::report;
+use super::report::{self, BenchReport, Csv, Plot, Text};
 use crate::app::load_scene;
 use crate::camera::{default_camera, Orbit};
 use crate::gpu::{Device, Instance};
@@ -210,30 +210,29 @@ pub fn run(args: &Args) -> Result<()> {
 }
 
 fn report(args: &Args, rows: &[Row], device: &str) -> Result<()> {
-    if args.common.json {
-        report::print_json(&Report {
+    let text = Text::default()
+        .line(format!(
+            "enhancement error against time: median of {} interleaved frames after 2 warm-up frames, {device}",
+            args.frames
+        ))
+        .grouped(rows, |a, b| (&a.scene, a.width) == (&b.scene, b.width))?
+        .line("after_over_gbuffer: (enhancement + display) / G-buffer; the goal on 2CylinderEngine at 1600×1200 is at most 0.5");
+    BenchReport {
+        json: Report {
             device,
             frames: args.frames,
             rows,
-        })?;
-    } else {
-        println!(
-            "enhancement error against time: median of {} interleaved frames after 2 warm-up frames, {device}",
-            args.frames
-        );
-        print!(
-            "{}",
-            report::table_grouped(rows, |a, b| (&a.scene, a.width) == (&b.scene, b.width))?
-        );
-        println!("after_over_gbuffer: (enhancement + display) / G-buffer; the goal on 2CylinderEngine at 1600×1200 is at most 0.5");
+        },
+        text,
+        csv: Csv::of(args.common.csv.as_deref(), rows)?,
+        plot: args.plot.as_deref().map(|path| Plot {
+            path,
+            charts: plots(rows),
+            columns: 2,
+            panel: (800, 560),
+        }),
     }
-    if let Some(path) = &args.common.csv {
-        report::write_csv(path, rows)?;
-    }
-    if let Some(path) = &args.plot {
-        chart::save_svg(path, &plots(rows), 2, (800, 560))?;
-    }
-    Ok(())
+    .emit(args.common.json)
 }
 
 /// Per scene: the share of pixels that differ from the reference (log;

@@ -19,7 +19,7 @@ use crate::math::obb_search::SplitMix64;
 use crate::scene::curved::{curved_part, CurvedKind};
 use crate::scene::shapes;
 
-use super::report;
+use super::report::{self, BenchReport, Text};
 
 /// Arguments of `projtex bench obb`.
 #[derive(clap::Args, Debug, Clone)]
@@ -316,12 +316,13 @@ pub fn run(args: &Args) -> Result<()> {
             .collect(),
         directions: groups.iter().map(direction_counts).collect(),
     };
-    if args.json {
-        report::print_json(&report.json())?;
-    } else {
-        print!("{}", report.table()?);
+    BenchReport {
+        json: report.json(),
+        text: Text::default().block(&report.table()?),
+        csv: None,
+        plot: None,
     }
-    Ok(())
+    .emit(args.json)
 }
 
 /// How the direction sources compare on a group: objects whose longest

@@ -1,6 +1,10 @@
-//! Bench output from one `Serialize` row type per bench: the printed table
-//! (its header the field names), the CSV (the csv crate) and the JSON
-//! (serde_json) all follow the struct, so a column is named once.
+//! Bench output. Every bench hands its results to one [`BenchReport`]: one
+//! JSON object under `--json`, else text of lines and tables; then the CSV
+//! of its main rows and its plot, where asked for.
+//!
+//! Tables, CSV and JSON come from one `Serialize` row type per table: the
+//! printed table (its header the field names), the CSV (the csv crate) and
+//! the JSON (serde_json) all follow the struct, so a column is named once.
 //!
 //! Non-finite numbers: `NaN`/`inf` in the CSV, `null` in the JSON and `-`
 //! in the table.
@@ -13,21 +17,101 @@ use serde::de::DeserializeOwned;
 use serde::Serialize;
 use serde_json::Value;
 
+use super::chart::{self, Chart};
+
+/// What one bench reports.
+pub struct BenchReport<'a, J> {
+    /// What `--json` prints: the run's settings and every table.
+    pub json: J,
+    /// What is printed without `--json`.
+    pub text: Text,
+    /// What `--csv` writes.
+    pub csv: Option<Csv<'a>>,
+    pub plot: Option<Plot<'a>>,
+}
+
+/// Rows as CSV with a header line, for the file `path`.
+pub struct Csv<'a> {
+    path: &'a Path,
+    bytes: Vec<u8>,
+}
+
+impl<'a> Csv<'a> {
+    /// The CSV of `rows`, where `path` asks for one.
+    pub fn of<T: Serialize>(path: Option<&'a Path>, rows: &[T]) -> Result<Option<Self>> {
+        let Some(path) = path else { return Ok(None) };
+        let bytes = csv_bytes(rows).with_context(|| format!("writing {} as CSV", path.display()))?;
+        Ok(Some(Self { path, bytes }))
+    }
+}
+
+/// An SVG of charts in a grid of `columns`, each panel `panel` pixels.
+pub struct Plot<'a> {
+    pub path: &'a Path,
+    pub charts: Vec<Chart>,
+    pub columns: usize,
+    pub panel: (u32, u32),
+}
+
+impl<J: Serialize> BenchReport<'_, J> {
+    /// Prints the JSON (with `json`) or the text, then writes the CSV and
+    /// the plot. A closed stdout is an error, not a panic.
+    pub fn emit(self, json: bool) -> Result<()> {
+        if json {
+            print_json(&self.json)?;
+        } else {
+            write!(std::io::stdout().lock(), "{}", self.text.0).context("writing the report to stdout")?;
+        }
+        if let Some(c) = self.csv {
+            crate::output::write_atomic(c.path, &c.bytes).with_context(|| format!("writing {}", c.path.display()))?;
+        }
+        if let Some(p) = self.plot {
+            chart::save_svg(p.path, &p.charts, p.columns, p.panel)?;
+        }
+        Ok(())
+    }
+}
+
+/// A report's text: lines and tables, in the order added.
+#[derive(Default)]
+pub struct Text(String);
+
+impl Text {
+    /// A line; `\n`s inside it make more (a blank line after, say).
+    pub fn line(mut self, line: impl AsRef<str>) -> Self {
+        self.0 += line.as_ref();
+        self.0.push('\n');
+        self
+    }
+
+    /// Text as it is, its lines ended already.
+    pub fn block(mut self, text: &str) -> Self {
+        self.0 += text;
+        self
+    }
+
+    pub fn table<T: Serialize>(self, rows: &[T]) -> Result<Self> {
+        Ok(self.block(&table(rows)?))
+    }
+
+    /// A table with a blank line between groups (see [`table_grouped`]).
+    pub fn grouped<T: Serialize>(self, rows: &[T], same_group: impl Fn(&T, &T) -> bool) -> Result<Self> {
+        Ok(self.block(&table_grouped(rows, same_group)?))
+    }
+
+    pub fn as_str(&self) -> &str {
+        &self.0
+    }
+}
+
 /// Prints `report` as pretty JSON on stdout; a closed pipe is an error,
 /// not a panic.
-pub fn print_json<T: Serialize>(report: &T) -> Result<()> {
+fn print_json<T: Serialize>(report: &T) -> Result<()> {
     let text = serde_json::to_string_pretty(report)?;
     writeln!(std::io::stdout().lock(), "{text}").context("writing the JSON report to stdout")
 }
 
-/// Writes `rows` as CSV with a header line; the file is replaced
-/// atomically.
-pub fn write_csv<T: Serialize>(path: &Path, rows: &[T]) -> Result<()> {
-    let bytes = csv_bytes(rows).with_context(|| format!("writing {} as CSV", path.display()))?;
-    crate::output::write_atomic(path, &bytes).with_context(|| format!("writing {}", path.display()))
-}
-
-/// Reads rows that [`write_csv`] wrote: an error names the file and the
+/// Reads rows that a report's [`Csv`] wrote: an error names the file and the
 /// line; a file without rows is an error too.
 pub fn read_csv<T: DeserializeOwned>(path: &Path) -> Result<Vec<T>> {
     let mut reader = csv::Reader::from_path(path).with_context(|| format!("cannot read {}", path.display()))?;
@@ -211,6 +295,23 @@ mod tests {
         let v = serde_json::to_value(rows()).unwrap();
         assert_eq!(v[1]["ms"], Value::Null);
         assert_eq!(v[0]["count"], 3);
+    }
+
+    #[test]
+    fn report_text_keeps_lines_and_tables_in_order() {
+        let t = Text::default()
+            .line("heading")
+            .table(&rows()[..1])
+            .unwrap()
+            .line("\nafter a blank line")
+            .block("as it is\n");
+        assert_eq!(
+            t.as_str(),
+            "heading\nname   count     ms  ok\nfirst      3  12.35  true\n\nafter a blank line\nas it is\n"
+        );
+        let c = Csv::of(Some(Path::new("x.csv")), &rows()).unwrap().unwrap();
+        assert_eq!(c.bytes, csv_bytes(&rows()).unwrap());
+        assert!(Csv::of(None, &rows()).unwrap().is_none());
     }
 
     #[test]

@@ -17,7 +17,7 @@ use serde::Serialize;
 use crate::scene::segment::{object_triangles, segment_mesh, segment_scene, Mode};
 use crate::scene::Scene;
 
-use super::report;
+use super::report::{BenchReport, Csv, Text};
 
 #[derive(clap::Args, Debug, Clone)]
 pub struct Args {
@@ -289,30 +289,31 @@ pub fn run(args: &Args) -> Result<()> {
             Vec::new()
         }
     };
-    if let Some(csv) = &args.csv {
-        report::write_csv(csv, &rows)?;
-    }
-    if args.json {
-        return report::print_json(&Report {
+    let text = Text::default()
+        .grouped(&rows, |a, b| a.model == b.model)?
+        .line(format!(
+            "goal: at most {GOAL_MS_PER_MILLION} ms per million triangles (labelling, thread CPU time)\n"
+        ))
+        .table(&recovery)?
+        .line(format!(
+            "goal: components recovers at least {:.0}% of the parts",
+            GOAL_RECOVERED * 100.0
+        ));
+    let text = notes.iter().fold(text, |t, n| t.line(format!("note: {n}")));
+    BenchReport {
+        csv: Csv::of(args.csv.as_deref(), &rows)?,
+        json: Report {
             goal_ms_per_million_triangles: GOAL_MS_PER_MILLION,
             goal_recovered_share: GOAL_RECOVERED,
             weld_relative: crate::scene::segment::WELD_RELATIVE,
             rows,
             recovery,
             notes,
-        });
+        },
+        text,
+        plot: None,
     }
-    print!("{}", report::table_grouped(&rows, |a, b| a.model == b.model)?);
-    println!("goal: at most {GOAL_MS_PER_MILLION} ms per million triangles (labelling, thread CPU time)\n");
-    print!("{}", report::table(&recovery)?);
-    println!(
-        "goal: components recovers at least {:.0}% of the parts",
-        GOAL_RECOVERED * 100.0
-    );
-    for n in &notes {
-        println!("note: {n}");
-    }
-    Ok(())
+    .emit(args.json)
 }
 
 #[cfg(test)]

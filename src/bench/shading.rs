@@ -11,7 +11,7 @@ use serde_json::json;
 
 use super::datasets::{generate, TABLE_1};
 use super::measure::{interleaved, Subject};
-use super::report;
+use super::report::{BenchReport, Csv, Text};
 use crate::app::load_scene;
 use crate::camera::{default_camera, Orbit};
 use crate::gpu::{Device, Instance};
@@ -214,26 +214,26 @@ pub fn ratios(rows: &[Row]) -> Vec<Ratio> {
 
 fn report(args: &Args, rows: &[Row], device: &str, extent: [u32; 2]) -> Result<()> {
     let ratios = ratios(rows);
-    if args.common.json {
-        report::print_json(&Report {
+    let text = Text::default()
+        .line(format!(
+            "shading models: {}×{}, median of {} interleaved frames after 2 warm-up frames, {device}",
+            extent[0], extent[1], args.frames
+        ))
+        .grouped(rows, |a, b| a.dataset == b.dataset)?
+        .line("\nGradient / Phong (goal: at least 0.98):")
+        .table(&ratios)?;
+    BenchReport {
+        json: Report {
             device,
             width: extent[0],
             height: extent[1],
             frames: args.frames,
             rows,
             gradient_over_phong: &ratios,
-        })?;
-    } else {
-        println!(
-            "shading models: {}×{}, median of {} interleaved frames after 2 warm-up frames, {device}",
-            extent[0], extent[1], args.frames
-        );
-        print!("{}", report::table_grouped(rows, |a, b| a.dataset == b.dataset)?);
-        println!("\nGradient / Phong (goal: at least 0.98):");
-        print!("{}", report::table(&ratios)?);
+        },
+        text,
+        csv: Csv::of(args.common.csv.as_deref(), rows)?,
+        plot: None,
     }
-    if let Some(path) = &args.common.csv {
-        report::write_csv(path, rows)?;
-    }
-    Ok(())
+    .emit(args.common.json)
 }

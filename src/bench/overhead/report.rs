@@ -7,8 +7,8 @@ use anyhow::{Context, Result};
 use serde::{Deserialize, Serialize};
 
 use super::{Args, Config, Row, Strategy};
-use crate::bench::chart::{self, Chart, Scale, Series};
-use crate::bench::report;
+use crate::bench::chart::{Chart, Scale, Series};
+use crate::bench::report::{self, BenchReport, Csv, Plot, Text};
 
 /// The row of the same cell for the floor of `row`'s strategy.
 fn floor_of<'a>(rows: &'a [Row], row: &Row) -> Option<&'a Row> {
@@ -123,40 +123,41 @@ struct Report<'a> {
 /// Prints the table or the JSON, and writes the CSV and the plot asked for.
 pub(super) fn print(args: &Args, rows: &[Row], device: &str, mdi: bool, seconds: f64) -> Result<()> {
     let lines = lines(rows);
-    if args.common.json {
-        report::print_json(&Report {
+    let took = if seconds.is_finite() {
+        format!(", {seconds:.0} s")
+    } else {
+        String::new()
+    };
+    let mut text = Text::default()
+        .line(format!(
+            "per-object overhead: {} triangles in all, objects tiling the viewport, {device}{took}",
+            args.triangles
+        ))
+        .line(
+            "medians over the frames shown, every configuration interleaved; \"floor\" = the same loop with zero-area draws from shaders that read nothing",
+        );
+    if !mdi {
+        text = text.line("mdi left out: the device lacks multiDrawIndirect or drawIndirectFirstInstance");
+    }
+    let same_cell = |a: &Line, b: &Line| (a.width, a.height, a.objects) == (b.width, b.height, b.objects);
+    BenchReport {
+        text: text.grouped(&lines, same_cell)?,
+        csv: Csv::of(args.common.csv.as_deref(), &lines)?,
+        json: Report {
             device,
             triangles: args.triangles,
             multi_draw_indirect: mdi,
             seconds,
             rows: &lines,
-        })?;
-    } else {
-        let took = if seconds.is_finite() {
-            format!(", {seconds:.0} s")
-        } else {
-            String::new()
-        };
-        println!(
-            "per-object overhead: {} triangles in all, objects tiling the viewport, {device}{took}",
-            args.triangles
-        );
-        println!(
-            "medians over the frames shown, every configuration interleaved; \"floor\" = the same loop with zero-area draws from shaders that read nothing"
-        );
-        if !mdi {
-            println!("mdi left out: the device lacks multiDrawIndirect or drawIndirectFirstInstance");
-        }
-        let same_cell = |a: &Line, b: &Line| (a.width, a.height, a.objects) == (b.width, b.height, b.objects);
-        print!("{}", report::table_grouped(&lines, same_cell)?);
+        },
+        plot: args.plot.as_deref().map(|path| Plot {
+            path,
+            charts: plots(rows),
+            columns: 3,
+            panel: (760, 540),
+        }),
     }
-    if let Some(path) = &args.common.csv {
-        report::write_csv(path, &lines)?;
-    }
-    if let Some(path) = &args.plot {
-        chart::save_svg(path, &plots(rows), 3, (760, 540))?;
-    }
-    Ok(())
+    .emit(args.common.json)
 }
 
 /// A panel's title and the time it shows, in ms.
