@@ -30,6 +30,36 @@ pub enum ConfineError {
     Short { wanted: u64, actual: u64 },
 }
 
+/// The system's error reading a file, kept as the source of an error that
+/// is compared (style and script errors are): two are equal when their
+/// kind and text are.
+#[derive(Clone, Debug)]
+pub struct IoCause(pub std::sync::Arc<std::io::Error>);
+
+impl IoCause {
+    pub fn new(e: std::io::Error) -> Self {
+        Self(std::sync::Arc::new(e))
+    }
+}
+
+impl std::fmt::Display for IoCause {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.0.fmt(f)
+    }
+}
+
+impl std::error::Error for IoCause {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        self.0.source()
+    }
+}
+
+impl PartialEq for IoCause {
+    fn eq(&self, other: &Self) -> bool {
+        self.0.kind() == other.0.kind() && self.0.to_string() == other.0.to_string()
+    }
+}
+
 /// What kind of file a metadata describes, for error messages.
 pub fn kind_of(meta: &Metadata) -> &'static str {
     #[cfg(unix)]

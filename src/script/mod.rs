@@ -61,6 +61,7 @@ use anyhow::Result;
 use serde_json::Value;
 
 use crate::camera::Orbit;
+use crate::confine::IoCause;
 use crate::interact::{overlay, Event, Session};
 use crate::style::values::{parse, Obj};
 
@@ -74,6 +75,9 @@ pub struct ScriptError {
     /// `events[3] (mouse_move)`, a top-level key, or `(file)`.
     pub at: String,
     pub message: String,
+    /// What the system said, where the file could not be read.
+    #[source]
+    pub io: Option<IoCause>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -120,8 +124,12 @@ impl Script {
             file: file.clone(),
             at: "(file)".into(),
             message,
+            io: None,
         };
-        let text = std::fs::read_to_string(path).map_err(|e| err(format!("cannot read: {e}")))?;
+        let text = std::fs::read_to_string(path).map_err(|e| ScriptError {
+            io: Some(IoCause::new(e)),
+            ..err("cannot read".into())
+        })?;
         let v: Value = serde_json::from_str(&text).map_err(|e| err(format!("not valid JSON: {e}")))?;
         Self::from_value(&v, &file, path.parent().unwrap_or(Path::new(".")))
     }
@@ -132,6 +140,7 @@ impl Script {
             file: file.into(),
             at: if e.path.is_empty() { "(root)".into() } else { e.path },
             message: e.message,
+            io: None,
         })?;
         let mut steps = Vec::with_capacity(f.events.0.len());
         for (index, e) in f.events.0.into_iter().enumerate() {
@@ -144,6 +153,7 @@ impl Script {
                 } else {
                     format!("{}: {}", e.path, e.message)
                 },
+                io: None,
             })?;
             steps.push(ScriptStep { index, kind, action });
         }
@@ -238,6 +248,14 @@ mod tests {
     use crate::interact::{Button, Modifiers, Step};
     use glam::DVec2;
     use serde_json::json;
+
+    #[test]
+    fn an_unreadable_script_keeps_the_system_error_as_its_source() {
+        let e = Script::load(Path::new("/nonexistent/projtex/script.json")).unwrap_err();
+        assert_eq!(e.to_string(), "/nonexistent/projtex/script.json: (file): cannot read");
+        let io = std::error::Error::source(&e).and_then(|s| s.downcast_ref::<IoCause>());
+        assert_eq!(io.map(|c| c.0.kind()), Some(std::io::ErrorKind::NotFound));
+    }
 
     fn parse(v: Value) -> Result<Script, ScriptError> {
         Script::from_value(&v, "script.json", Path::new("."))

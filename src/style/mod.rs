@@ -52,6 +52,7 @@ pub mod values;
 pub mod view;
 mod writer;
 
+use crate::confine::IoCause;
 pub use contrast::Contrast;
 use format::StyleFile;
 use values::{FormatError, Obj};
@@ -63,6 +64,9 @@ pub struct StyleError {
     pub file: String,
     pub path: String,
     pub message: String,
+    /// What the system said, where the file could not be read.
+    #[source]
+    pub io: Option<IoCause>,
 }
 
 impl StyleError {
@@ -71,6 +75,7 @@ impl StyleError {
             file: file.to_owned(),
             path: if e.path.is_empty() { "(root)".into() } else { e.path },
             message: e.message,
+            io: None,
         }
     }
 }
@@ -130,8 +135,10 @@ impl Default for Style {
 impl Style {
     pub fn load(path: &Path) -> Result<Self, StyleError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| StyleError::at(&file, FormatError::new("(file)", format!("cannot read: {e}"))))?;
+        let text = std::fs::read_to_string(path).map_err(|e| StyleError {
+            io: Some(IoCause::new(e)),
+            ..StyleError::at(&file, FormatError::new("(file)", "cannot read"))
+        })?;
         Self::parse(&text, &file, path.parent().unwrap_or(Path::new(".")))
     }
 
@@ -154,6 +161,15 @@ mod tests {
     use super::*;
     use glam::DVec3;
     use serde_json::json;
+
+    #[test]
+    fn an_unreadable_style_keeps_the_system_error_as_its_source() {
+        let e = Style::load(Path::new("/nonexistent/projtex/style.json")).unwrap_err();
+        assert_eq!(e.to_string(), "/nonexistent/projtex/style.json: (file): cannot read");
+        let io = e.io.as_ref().expect("the io::Error is kept");
+        assert_eq!(io.0.kind(), std::io::ErrorKind::NotFound);
+        assert!(std::error::Error::source(&e).is_some());
+    }
 
     fn parse(v: Value) -> Result<Style, StyleError> {
         Style::from_value(&v, "s.json", Path::new("."))

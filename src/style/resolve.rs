@@ -60,6 +60,7 @@ impl Style {
                 file: self.file.clone(),
                 path: path.clone(),
                 message,
+                io: None,
             };
             match sel {
                 Selector::Index(i) => {
@@ -101,6 +102,7 @@ impl Style {
             file: self.file.clone(),
             path: format!("object {} ({:?})", obj.id - 1, obj.name),
             message,
+            io: None,
         };
         let mut gradient = GradientParams::new(st.q.unwrap_or(0.0), st.f.unwrap_or(0.0), st.p.unwrap_or(1.0))
             .map_err(|e| err(e.to_string()))?;

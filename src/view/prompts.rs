@@ -41,7 +41,12 @@ pub fn offer(style: &Path) -> Option<Result<(PathBuf, Style), String>> {
     if modified(style).is_some_and(|s| s >= saved) {
         return None;
     }
-    Some(Style::load(&auto).map(|s| (auto.clone(), s)).map_err(|e| e.to_string()))
+    // The message with its cause: what the system said of an unreadable file.
+    Some(
+        Style::load(&auto)
+            .map(|s| (auto.clone(), s))
+            .map_err(|e| format!("{:#}", anyhow::Error::from(e))),
+    )
 }
 
 /// The signal's name, for the line on stderr.
