@@ -8,8 +8,9 @@
 //!    `color_ramp`, `confine`, `shaders` (the compiled SPIR-V) and `gpu`
 //!    (the Vulkan layer, which knows no pass).
 //! 2. Data on those: `camera` (math), `scene` (math, confine), `output`
-//!    and `image_file` (confine), `transfer` (color_ramp, image_file).
-//! 3. `projected_texture` (transfer), `framing` (camera, scene).
+//!    and `image_file` (confine).
+//! 3. `transfer` (color_ramp, image_file), `projected_texture`
+//!    (image_file, math), `framing` (camera, scene).
 //! 4. `look`: what a frame looks like, free of any file format.
 //! 5. `render`: the passes and the renderer (gpu, scene, look, camera);
 //!    beside it `legend`, the scale legend drawn into a finished image
@@ -37,10 +38,10 @@ pub mod camera;
 pub mod image_file;
 pub mod output;
 pub mod scene;
-pub mod transfer;
 
 pub mod framing;
 pub mod projected_texture;
+pub mod transfer;
 
 pub mod look;
 
