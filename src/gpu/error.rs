@@ -47,6 +47,8 @@ pub enum GpuError {
         len: u64,
         expected: u64,
     },
+    #[error("{what} {}×{} has no pixels", extent[0], extent[1])]
+    NoPixels { what: &'static str, extent: [u32; 2] },
     #[error("{what} {index} is out of range: {count} exist")]
     OutOfRange { what: &'static str, index: u64, count: u64 },
     /// A frame asked of a renderer built for another setting.

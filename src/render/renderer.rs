@@ -242,7 +242,10 @@ impl Renderer {
         let [w, h] = settings.extent;
         let max = device.properties.limits.max_image_dimension2_d;
         if w == 0 || h == 0 {
-            return Err(GpuError::Misuse("an image needs at least one pixel each way"));
+            return Err(GpuError::NoPixels {
+                what: "image size",
+                extent: [w, h],
+            });
         }
         if w > max || h > max {
             return Err(GpuError::DeviceLimit {
