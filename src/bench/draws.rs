@@ -14,8 +14,8 @@ use anyhow::{Context, Result};
 use serde::Serialize;
 
 use super::datasets::generate;
-use super::measure::{median, progress};
-use super::report;
+use super::measure::progress;
+use super::report::{BenchReport, Csv, Text};
 use super::shading::per_object_style;
 use crate::app::load_scene;
 use crate::camera::{default_camera, Orbit};
@@ -24,6 +24,7 @@ use crate::render::settings::ObjectFeed;
 use crate::render::{FrameRequest, RenderSettings, Renderer};
 use crate::scene::Scene;
 use crate::shading::ShadingModel;
+use crate::timing::median;
 
 #[derive(clap::Args, Debug, Clone)]
 pub struct Args {
@@ -88,7 +89,14 @@ struct Report<'a> {
 /// One scene's three renderers, interleaved.
 fn measure(device: &std::sync::Arc<Device>, scene: &Scene, args: &Args) -> Result<Vec<Row>> {
     let extent = [args.width, args.height];
-    let camera = default_camera(&scene.bounds(), extent[0] as f64 / extent[1] as f64, Orbit::default());
+    let bounds = scene.bounds();
+    let camera = default_camera(
+        bounds.sphere,
+        bounds.up,
+        &bounds.points,
+        extent[0] as f64 / extent[1] as f64,
+        Orbit::default(),
+    );
     let merged = scene.merged();
     let enhance = !args.no_enhance;
     let mut subjects = Vec::new();
@@ -199,8 +207,24 @@ pub fn run(args: &Args) -> Result<()> {
 }
 
 fn report(args: &Args, rows: &[Row], device: &str, crossover: Option<usize>) -> Result<()> {
-    if args.common.json {
-        report::print_json(&Report {
+    let text = Text::default()
+        .line(format!(
+            "object feeds: {}×{}, enhancement {}, median of {} interleaved frames after 2 warm-up frames, {device}",
+            args.width,
+            args.height,
+            if args.no_enhance { "off" } else { "on" },
+            args.frames
+        ))
+        .grouped(rows, |a, b| a.scene == b.scene)?
+        .line(match crossover {
+            Some(n) => format!(
+                "indirect is no slower than push from {n} objects up (auto switches at {})",
+                ObjectFeed::AUTO_CROSSOVER
+            ),
+            None => "indirect was slower than push at the largest count measured".into(),
+        });
+    BenchReport {
+        json: Report {
             device,
             width: args.width,
             height: args.height,
@@ -208,28 +232,12 @@ fn report(args: &Args, rows: &[Row], device: &str, crossover: Option<usize>) -> 
             enhance: !args.no_enhance,
             crossover_objects: crossover,
             rows,
-        })?;
-    } else {
-        println!(
-            "object feeds: {}×{}, enhancement {}, median of {} interleaved frames after 2 warm-up frames, {device}",
-            args.width,
-            args.height,
-            if args.no_enhance { "off" } else { "on" },
-            args.frames
-        );
-        print!("{}", report::table_grouped(rows, |a, b| a.scene == b.scene)?);
-        match crossover {
-            Some(n) => println!(
-                "indirect is no slower than push from {n} objects up (auto switches at {})",
-                ObjectFeed::AUTO_CROSSOVER
-            ),
-            None => println!("indirect was slower than push at the largest count measured"),
-        }
+        },
+        text,
+        csv: Csv::of(args.common.csv.as_deref(), rows)?,
+        plot: None,
     }
-    if let Some(path) = &args.common.csv {
-        report::write_csv(path, rows)?;
-    }
-    Ok(())
+    .emit(args.common.json)
 }
 
 #[cfg(test)]

@@ -6,6 +6,7 @@ use ash::vk;
 use gpu_allocator::vulkan::Allocation;
 use gpu_allocator::MemoryLocation;
 
+use super::error::fault;
 use super::{Device, GpuError, VkResultExt};
 
 #[derive(Clone, Copy, Debug)]
@@ -57,9 +58,12 @@ impl Buffer {
             .size(desc.size.max(4))
             .usage(desc.usage)
             .sharing_mode(vk::SharingMode::EXCLUSIVE);
-        // SAFETY: valid create info; the handle is owned right below.
+        fault::check("vkCreateBuffer")?;
+        // SAFETY: valid create info; `buffer` owns the handle right below.
         let raw = unsafe { device.raw.create_buffer(&info, None) }.call("vkCreateBuffer")?;
         device.lifetimes.created(1);
+        // From here every early return drops `buffer`, which destroys the
+        // buffer and frees its memory.
         let mut buffer = Self {
             raw,
             desc,
@@ -70,10 +74,15 @@ impl Buffer {
         device.set_name(raw, name);
         // SAFETY: `raw` is a live buffer of this device.
         let req = unsafe { device.raw.get_buffer_memory_requirements(raw) };
-        let alloc = device.allocate(name, req, desc.location, true)?;
+        let alloc = buffer
+            .allocation
+            .insert(device.allocate(name, req, desc.location, true)?);
+        // SAFETY: only bound below, with its offset; the drop destroys the
+        // buffer before it frees the allocation.
+        let (memory, offset) = (unsafe { alloc.memory() }, alloc.offset());
+        fault::check("vkBindBufferMemory")?;
         // SAFETY: fresh allocation that satisfies `req`; bound once.
-        unsafe { device.raw.bind_buffer_memory(raw, alloc.memory(), alloc.offset()) }.call("vkBindBufferMemory")?;
-        buffer.allocation = Some(alloc);
+        unsafe { device.raw.bind_buffer_memory(raw, memory, offset) }.call("vkBindBufferMemory")?;
         Ok(buffer)
     }
 
@@ -103,20 +112,19 @@ impl Buffer {
     /// does not fit, or to a buffer the host cannot see, is an error and
     /// changes nothing.
     pub fn write(&mut self, offset: usize, bytes: &[u8]) -> Result<(), GpuError> {
-        let range = write_range(self.desc.size, offset, bytes.len()).ok_or_else(|| {
-            GpuError::Unsupported(format!(
-                "a write of {} bytes at offset {offset} overflows buffer {:?} of {} bytes",
-                bytes.len(),
-                self.name,
-                self.desc.size
-            ))
+        let range = write_range(self.desc.size, offset, bytes.len()).ok_or_else(|| GpuError::Overflow {
+            what: "a write",
+            bytes: bytes.len() as u64,
+            offset: offset as u64,
+            buffer: self.name.clone(),
+            size: self.desc.size,
         })?;
         let mapped = self.allocation.as_mut().and_then(|a| a.mapped_slice_mut());
         let Some(m) = mapped else {
-            return Err(GpuError::Unsupported(format!(
-                "buffer {:?} is not host-visible: it cannot be written from the CPU",
-                self.name
-            )));
+            return Err(
+                GpuError::Misuse("a buffer that is not host-visible cannot be written from the CPU")
+                    .for_named("buffer", &self.name),
+            );
         };
         m[range].copy_from_slice(bytes);
         Ok(())

@@ -15,6 +15,7 @@ use std::sync::Arc;
 
 use ash::vk;
 
+use super::error::fault;
 use super::handles::{CommandPool, Fence, ImageView, QueryPool, Semaphore};
 use super::surface::Surface;
 use super::{Device, GpuError, VkResultExt};
@@ -144,7 +145,8 @@ pub struct Swapchain {
 }
 
 impl Swapchain {
-    /// A swapchain of `window` pixels. `old`, when given, is the swapchain
+    /// A swapchain of `window` pixels, whose images are blitted to from
+    /// images of `blit_source` format. `old`, when given, is the swapchain
     /// this one replaces (it must be dropped after this returns, once the
     /// GPU is done with it). A mode the surface lacks falls back to FIFO
     /// with a warning. Zero size is an error: the caller skips minimised
@@ -154,28 +156,33 @@ impl Swapchain {
         surface: &Arc<Surface>,
         window: [u32; 2],
         mode: PresentMode,
+        blit_source: vk::Format,
         old: Option<&Swapchain>,
     ) -> Result<Self, GpuError> {
         let support = surface.support(device.physical)?;
         let caps = support.capabilities;
         let extent = choose_extent(&caps, window);
         if extent.width == 0 || extent.height == 0 {
-            return Err(GpuError::Unsupported("the window has no area to present to".into()));
+            return Err(GpuError::Misuse("the window has no area to present to"));
         }
-        let format = choose_format(&support.formats).ok_or_else(|| {
-            GpuError::Unsupported(format!(
-                "the window offers no 8-bit UNORM sRGB-nonlinear format (offered: {:?})",
+        let format = choose_format(&support.formats).ok_or_else(|| GpuError::MissingFeature {
+            on: "the window".into(),
+            feature: format!(
+                "an 8-bit UNORM sRGB-nonlinear format (offered: {:?})",
                 support.formats.iter().map(|f| f.format).collect::<Vec<_>>()
-            ))
+            ),
         })?;
         let usage = vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::COLOR_ATTACHMENT;
         if !caps.supported_usage_flags.contains(usage) {
-            return Err(GpuError::Unsupported(format!(
-                "the window's images cannot be blitted to and drawn on (usage {:?})",
-                caps.supported_usage_flags
-            )));
+            return Err(GpuError::MissingFeature {
+                on: "the window".into(),
+                feature: format!(
+                    "images that can be blitted to and drawn on (usage {:?})",
+                    caps.supported_usage_flags
+                ),
+            });
         }
-        check_blit(device, format.format)?;
+        check_blit(device, blit_source, format.format)?;
         let present_mode = if support.present_modes.contains(&mode.vk()) {
             mode.vk()
         } else {
@@ -236,11 +243,9 @@ impl Swapchain {
                 .view_type(vk::ImageViewType::TYPE_2D)
                 .format(format.format)
                 .subresource_range(color_range());
-            // SAFETY: `img` belongs to the live swapchain; owned right away.
-            let view = unsafe { device.raw.create_image_view(&view_info, None) }.call("vkCreateImageView")?;
-            chain
-                .views
-                .push(ImageView::from_raw(device, view, &format!("swapchain view {k}")));
+            // SAFETY: `img` belongs to the live swapchain.
+            let view = unsafe { ImageView::create(device, &view_info, &format!("swapchain view {k}")) }?;
+            chain.views.push(view);
             chain
                 .rendered
                 .push(semaphore(device, &format!("swapchain image {k} rendered"))?);
@@ -313,13 +318,10 @@ pub fn color_range() -> vk::ImageSubresourceRange {
         .layer_count(1)
 }
 
-fn check_blit(device: &Device, format: vk::Format) -> Result<(), GpuError> {
+fn check_blit(device: &Device, source: vk::Format, target: vk::Format) -> Result<(), GpuError> {
     for (f, need) in [
-        (format, vk::FormatFeatureFlags::BLIT_DST),
-        (
-            crate::render::display_pass::OUTPUT_FORMAT,
-            vk::FormatFeatureFlags::BLIT_SRC,
-        ),
+        (target, vk::FormatFeatureFlags::BLIT_DST),
+        (source, vk::FormatFeatureFlags::BLIT_SRC),
     ] {
         // SAFETY: a plain query on a live physical device.
         let props = unsafe {
@@ -329,20 +331,18 @@ fn check_blit(device: &Device, format: vk::Format) -> Result<(), GpuError> {
                 .get_physical_device_format_properties(device.physical, f)
         };
         if !props.optimal_tiling_features.contains(need) {
-            return Err(GpuError::Unsupported(format!(
-                "{} cannot blit {f:?} ({need:?}), which the window needs",
-                device.name
-            )));
+            return Err(GpuError::MissingFeature {
+                on: device.name.clone(),
+                feature: format!("{need:?} for {f:?}, which the window needs"),
+            });
         }
     }
     Ok(())
 }
 
 pub fn semaphore(device: &Arc<Device>, name: &str) -> Result<Semaphore, GpuError> {
-    // SAFETY: valid create info; owned right away.
-    let raw =
-        unsafe { device.raw.create_semaphore(&vk::SemaphoreCreateInfo::default(), None) }.call("vkCreateSemaphore")?;
-    Ok(Semaphore::from_raw(device, raw, name))
+    // SAFETY: the default create info.
+    unsafe { Semaphore::create(device, &vk::SemaphoreCreateInfo::default(), name) }
 }
 
 /// One frame in flight: its own command buffer, the fence that says the GPU
@@ -363,33 +363,27 @@ impl FrameSlot {
         let info = vk::CommandPoolCreateInfo::default()
             .queue_family_index(device.queue_family)
             .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
-        // SAFETY: valid create info; owned right away.
-        let pool = unsafe { device.raw.create_command_pool(&info, None) }.call("vkCreateCommandPool")?;
-        let pool = CommandPool::from_raw(device, pool, &format!("window frame {k} pool"));
+        // SAFETY: valid create info of plain values.
+        let pool = unsafe { CommandPool::create(device, &info, &format!("window frame {k} pool")) }?;
         let alloc = vk::CommandBufferAllocateInfo::default()
             .command_pool(pool.raw)
             .level(vk::CommandBufferLevel::PRIMARY)
             .command_buffer_count(1);
+        fault::check("vkAllocateCommandBuffers")?;
         // SAFETY: the pool is alive; the buffer is freed with it.
         let cmd = unsafe { device.raw.allocate_command_buffers(&alloc) }.call("vkAllocateCommandBuffers")?[0];
         device.set_name(cmd, &format!("window frame {k} commands"));
         // Signalled, so that the first wait on a fresh slot returns at once.
         let fence_info = vk::FenceCreateInfo::default().flags(vk::FenceCreateFlags::SIGNALED);
-        // SAFETY: valid create info; owned right away.
-        let fence = unsafe { device.raw.create_fence(&fence_info, None) }.call("vkCreateFence")?;
-        let done = Fence::from_raw(device, fence, &format!("window frame {k} done"));
+        // SAFETY: valid create info of plain values.
+        let done = unsafe { Fence::create(device, &fence_info, &format!("window frame {k} done")) }?;
         let timestamps = match device.timestamp_period_ns {
             Some(_) => {
                 let q = vk::QueryPoolCreateInfo::default()
                     .query_type(vk::QueryType::TIMESTAMP)
                     .query_count(2);
-                // SAFETY: valid create info; owned right away.
-                let raw = unsafe { device.raw.create_query_pool(&q, None) }.call("vkCreateQueryPool")?;
-                Some(QueryPool::from_raw(
-                    device,
-                    raw,
-                    &format!("window frame {k} timestamps"),
-                ))
+                // SAFETY: valid create info of plain values.
+                Some(unsafe { QueryPool::create(device, &q, &format!("window frame {k} timestamps")) }?)
             }
             None => None,
         };
