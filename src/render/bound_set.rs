@@ -8,9 +8,9 @@ use std::sync::Arc;
 
 use ash::vk;
 
+use crate::gpu::handles::Sampler;
 use crate::gpu::handles::{DescriptorSetLayout, PipelineLayout};
 use crate::gpu::pipeline::{self, Binding, DescriptorSets, DescriptorWrites};
-use crate::gpu::handles::Sampler;
 use crate::gpu::{Buffer, Device, GpuError, Image};
 
 use super::interface::{Resource, Slot, Stages};
@@ -92,10 +92,7 @@ impl BoundSet {
     ) -> Result<Self, GpuError> {
         for (k, (a, _)) in resources.iter().enumerate() {
             if resources[..k].iter().any(|(b, _)| b.binding == a.binding) {
-                return Err(GpuError::Unsupported(format!(
-                    "{name}: binding {} is given twice ({})",
-                    a.binding, a.name
-                )));
+                return Err(GpuError::Misuse("a descriptor set was given one binding twice"));
             }
         }
         let bindings: Vec<Binding> = resources
@@ -123,12 +120,7 @@ impl BoundSet {
                     writes.image(set, slot.binding, ty, view, layout)
                 }
                 (Descriptor::Sampler(s), Resource::Sampler) => writes.sampler(set, slot.binding, s),
-                _ => {
-                    return Err(GpuError::Unsupported(format!(
-                        "{name}: slot {} holds a {:?}, not what was given",
-                        slot.name, slot.resource
-                    )))
-                }
+                _ => return Err(GpuError::Misuse("a descriptor of another kind than its slot holds")),
             };
         }
         writes.submit(device);

@@ -21,10 +21,10 @@ use crate::shaders;
 
 use super::bound_set::{BoundSet, Descriptor};
 use super::enhance_fused::{FusedEnhancement, FusedParts};
-use super::interface::display as dp;
-use super::interface::Slot;
 use super::enhance_pass::DepthFrame;
 use super::gpu_types::{DisplayPush, FusedPush};
+use super::interface::display as dp;
+use super::interface::Slot;
 use super::settings::Selection;
 use super::targets::GBufferTargets;
 

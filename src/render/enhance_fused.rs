@@ -28,8 +28,8 @@ use crate::shaders;
 
 use super::bound_set::{BoundSet, Descriptor};
 use super::enhance_pass::DepthFrame;
-use super::interface::{blur_rows as rows, display as dp, Slot};
 use super::gpu_types::{BlurPush, DisplayPush, EnhanceParams, FusedPush, FUSED_MAX_RADIUS};
+use super::interface::{blur_rows as rows, display as dp, Slot};
 use super::settings::Tile;
 use super::targets::GBufferTargets;
 
@@ -237,7 +237,11 @@ impl RowsBlur {
         let defines: Vec<&str> = window_define(blur_radius(unsharp.sigma)).into_iter().collect();
         let spirv = shaders::variant("blur_rows", &defines);
         let pipeline = pipeline::compute_pipeline(device, &bound.layout, spirv, 0, "blur rows pipeline")?;
-        Ok(Self { pipeline, bound, buffer })
+        Ok(Self {
+            pipeline,
+            bound,
+            buffer,
+        })
     }
 
     fn record(&self, ctx: &CommandContext, targets: &GBufferTargets, unsharp: &UnsharpSettings, depth: DepthFrame) {

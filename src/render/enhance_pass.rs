@@ -18,8 +18,8 @@ use crate::shaders;
 
 use super::bound_set::{BoundSet, Descriptor};
 pub use super::gpu_types::DepthFrame;
-use super::interface::{blur as bl, enhance as en};
 use super::gpu_types::{BlurPush, EnhanceParams, EnhancePush};
+use super::interface::{blur as bl, enhance as en};
 use super::targets::GBufferTargets;
 
 const C: vk::ShaderStageFlags = vk::ShaderStageFlags::COMPUTE;

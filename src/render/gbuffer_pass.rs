@@ -19,10 +19,10 @@ use crate::shading::ShadingModel;
 
 use super::bound_set::{BoundSet, Descriptor};
 use super::geometry::Geometry;
-use super::interface::gbuffer as gb;
-use super::interface::Slot;
 use super::gpu_types::ObjectPush;
 use super::image_array::ImageArray;
+use super::interface::gbuffer as gb;
+use super::interface::Slot;
 use super::object_feed::ObjectFeedBuffers;
 use super::targets::{GBufferTargets, ID_FORMAT, PACKED_NORMAL_FORMAT};
 use super::transfer_array::TransferArray;
@@ -163,8 +163,17 @@ impl GBufferPass {
         let framebuffer = pass.framebuffer(device, &targets.attachments(), targets.extent, "gbuffer framebuffer")?;
         let indirect = features.records.is_some();
         // Fed indirectly, the records come from their buffer, not pushes.
-        let push_bytes = if indirect { 0 } else { std::mem::size_of::<ObjectPush>() as u32 };
-        let bound = BoundSet::new(device, &resources(camera, features), (push_bytes, PUSH_STAGES), "gbuffer")?;
+        let push_bytes = if indirect {
+            0
+        } else {
+            std::mem::size_of::<ObjectPush>() as u32
+        };
+        let bound = BoundSet::new(
+            device,
+            &resources(camera, features),
+            (push_bytes, PUSH_STAGES),
+            "gbuffer",
+        )?;
         let (vert, frag) = modules(targets, features);
         let mut pipelines = Vec::new();
         for &model in &features.models {
