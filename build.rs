@@ -40,6 +40,8 @@ struct Program {
     requires: &'static [(&'static str, &'static str)],
     /// (a, b): no variant has both.
     excludes: &'static [(&'static str, &'static str)],
+    /// Every variant has at least one of these (none: no such rule).
+    any_of: &'static [&'static str],
 }
 
 const RADII: &str = "RADIUS_3|RADIUS_6|RADIUS_9|RADIUS_12";
@@ -51,6 +53,7 @@ const PROGRAMS: &[Program] = &[
         features: &["VERTEX_NORMALS", "INDIRECT"],
         requires: &[],
         excludes: &[],
+        any_of: &[],
     },
     Program {
         file: "gbuffer.frag",
@@ -59,6 +62,7 @@ const PROGRAMS: &[Program] = &[
         requires: &[],
         // The packed intensity is one half: never a colour.
         excludes: &[("PACKED_INTENSITY", "COLOR")],
+        any_of: &[],
     },
     Program {
         file: "enhance_blur.comp",
@@ -66,6 +70,7 @@ const PROGRAMS: &[Program] = &[
         features: &["FROM_DEPTH", "MSAA"],
         requires: &[("MSAA", "FROM_DEPTH")],
         excludes: &[],
+        any_of: &[],
     },
     Program {
         file: "enhance.comp",
@@ -73,6 +78,8 @@ const PROGRAMS: &[Program] = &[
         features: &["EDGES", "UNSHARP", "MSAA"],
         requires: &[],
         excludes: &[],
+        // Without either there is no enhancement to compute.
+        any_of: &["EDGES", "UNSHARP"],
     },
     Program {
         file: "display.comp",
@@ -80,13 +87,16 @@ const PROGRAMS: &[Program] = &[
         features: &["ENHANCE", "MSAA"],
         requires: &[],
         excludes: &[],
+        any_of: &[],
     },
     Program {
         file: "enhance_fused.comp",
         name: "enhance_fused",
-        features: &["EDGES", "UNSHARP", "FACTOR", "TILE_32X8|TILE_8X8|TILE_64X4"],
+        features: &["EDGES", "UNSHARP", "TILE_32X8"],
         requires: &[],
         excludes: &[],
+        // Without either there is no enhancement to compute.
+        any_of: &["EDGES", "UNSHARP"],
     },
     Program {
         file: "enhance_rows.comp",
@@ -94,11 +104,12 @@ const PROGRAMS: &[Program] = &[
         features: &[RADII],
         requires: &[],
         excludes: &[],
+        any_of: &[],
     },
     Program {
         file: "enhance_columns.comp",
         name: "enhance_columns",
-        features: &["EDGES", "UNSHARP", "FACTOR", "PACKED_INTENSITY", RADII],
+        features: &["EDGES", "UNSHARP", "PACKED_INTENSITY", RADII],
         // The packed target holds the intensity only with edges; the
         // window's radius matters only to the blur.
         requires: &[
@@ -109,6 +120,8 @@ const PROGRAMS: &[Program] = &[
             ("RADIUS_12", "UNSHARP"),
         ],
         excludes: &[],
+        // Without either there is no enhancement to compute.
+        any_of: &["EDGES", "UNSHARP"],
     },
     Program {
         file: "omega_eval.comp",
@@ -116,6 +129,7 @@ const PROGRAMS: &[Program] = &[
         features: &[],
         requires: &[],
         excludes: &[],
+        any_of: &[],
     },
     Program {
         file: "overhead.vert",
@@ -123,6 +137,7 @@ const PROGRAMS: &[Program] = &[
         features: &["UBO|SSBO"],
         requires: &[],
         excludes: &[],
+        any_of: &[],
     },
     Program {
         file: "overhead.frag",
@@ -130,6 +145,7 @@ const PROGRAMS: &[Program] = &[
         features: &["UBO|SSBO"],
         requires: &[],
         excludes: &[],
+        any_of: &[],
     },
     Program {
         file: "overhead_floor.vert",
@@ -137,6 +153,7 @@ const PROGRAMS: &[Program] = &[
         features: &[],
         requires: &[],
         excludes: &[],
+        any_of: &[],
     },
     Program {
         file: "overhead_floor.frag",
@@ -144,6 +161,7 @@ const PROGRAMS: &[Program] = &[
         features: &[],
         requires: &[],
         excludes: &[],
+        any_of: &[],
     },
 ];
 
@@ -166,7 +184,8 @@ impl Program {
             }
             let has = |d: &str| defines.contains(&d);
             let allowed = self.requires.iter().all(|(a, b)| !has(a) || has(b))
-                && self.excludes.iter().all(|(a, b)| !(has(a) && has(b)));
+                && self.excludes.iter().all(|(a, b)| !(has(a) && has(b)))
+                && (self.any_of.is_empty() || self.any_of.iter().any(|d| has(d)));
             if allowed {
                 out.push(defines);
             }

@@ -26,9 +26,8 @@ layout(set = 0, binding = BINDING_INTENSITY) uniform texture2D intensity_texture
 layout(set = 0, binding = BINDING_ID) uniform utexture2D id_texture;
 #endif
 layout(set = 0, binding = BINDING_OUTPUT, rgba8) uniform image2D output_image;
-#ifdef FACTOR
+// Stored only with SPEC_FACTOR; a placeholder is bound otherwise.
 layout(set = 0, binding = BINDING_FACTOR, r32f) uniform image2D factor_image;
-#endif
 #ifdef EDGES
 // The packed target: id, normal and intensity as halves, depth bits.
 layout(set = 0, binding = BINDING_NORMAL) uniform utexture2D packed_texture;
@@ -127,9 +126,9 @@ Centre centre_at(ivec2 at) {
 #endif
 
 void composite(ivec2 at, Centre c, float factor) {
-#ifdef FACTOR
-    imageStore(factor_image, at, vec4(factor, 0.0, 0.0, 0.0));
-#endif
+    if (spec(SPEC_FACTOR)) {
+        imageStore(factor_image, at, vec4(factor, 0.0, 0.0, 0.0));
+    }
 #if defined(INTENSITY_PACKED)
     vec3 intensity = vec3(c.intensity);
 #else

@@ -9,12 +9,6 @@
 #if defined(TILE_32X8)
 #define TX 32
 #define TY 8
-#elif defined(TILE_8X8)
-#define TX 8
-#define TY 8
-#elif defined(TILE_64X4)
-#define TX 64
-#define TY 4
 #else
 #define TX 16
 #define TY 16
@@ -30,9 +24,8 @@ layout(set = 0, binding = BINDING_OUTPUT, rgba8) uniform image2D output_image;
 layout(set = 0, binding = BINDING_NORMAL) uniform texture2D normal_texture;
 #endif
 layout(set = 0, binding = BINDING_DEPTH) uniform texture2D depth_texture;
-#ifdef FACTOR
+// Stored only with SPEC_FACTOR; a placeholder is bound otherwise.
 layout(set = 0, binding = BINDING_FACTOR, r32f) uniform image2D factor_image;
-#endif
 
 layout(std430, push_constant) uniform FusedPush {
     vec4 background;
@@ -171,9 +164,9 @@ void main() {
     // Only the negative part darkens: pixels behind nearer geometry.
     factor *= clamp(1.0 + pc.lambda * min(delta, 0.0), 0.0, 1.0);
 #endif
-#ifdef FACTOR
-    imageStore(factor_image, at, vec4(factor, 0.0, 0.0, 0.0));
-#endif
+    if (spec(SPEC_FACTOR)) {
+        imageStore(factor_image, at, vec4(factor, 0.0, 0.0, 0.0));
+    }
     vec4 texel = texelFetch(intensity_texture, at, 0);
     vec3 intensity = spec(SPEC_COLOR) ? texel.rgb : vec3(texel.r);
     imageStore(output_image, at, straight(premultiplied(id, intensity, factor)));

@@ -54,6 +54,8 @@ enum BenchCommand {
     Overhead(projtex::bench::overhead::Args),
     /// Segments made by `--segment` on the shared models, time per million triangles, engine parts recovered.
     Segment(projtex::bench::segment::Args),
+    /// Shader modules and SPIR-V bytes per program, against the build's limits, and the binary's size.
+    Shaders(projtex::bench::shaders::Args),
 }
 
 // The scene that `render`, `view` and `info` load. Flattened last in each,
@@ -229,6 +231,7 @@ fn bench(which: BenchCommand) -> Result<ExitCode> {
         BenchCommand::Defaults(a) => projtex::bench::defaults::run(&a)?,
         BenchCommand::Shading(a) => projtex::bench::shading::run(&a)?,
         BenchCommand::Overhead(a) => projtex::bench::overhead::run(&a)?,
+        BenchCommand::Shaders(a) => projtex::bench::shaders::run(&a)?,
         BenchCommand::Segment(a) => projtex::bench::segment::run(&a)?,
     }
     Ok(ExitCode::SUCCESS)

@@ -80,11 +80,14 @@ mod tests {
                 assert_eq!(&m[..4], &[0x03, 0x02, 0x23, 0x07], "{} {defines:?}", p.name);
             }
         }
-        // The limits of the shader build (issue: variants by interface);
-        // `projtex bench shaders` prints the counts.
+        // The limits of the shader build; `projtex bench shaders` prints
+        // the counts.
         let (modules, bytes) = super::totals();
-        assert!(modules <= 160, "{modules} modules");
-        assert!(bytes <= 4 << 20, "{bytes} bytes of SPIR-V");
+        assert!(modules <= crate::bench::shaders::MAX_MODULES, "{modules} modules");
+        assert!(
+            bytes <= crate::bench::shaders::MAX_SPIRV_BYTES,
+            "{bytes} bytes of SPIR-V"
+        );
     }
 
     /// naga's own validator lets some invalid SPIR-V through; spirv-val

@@ -12,6 +12,7 @@ pub mod obb;
 pub mod overhead;
 pub mod report;
 pub mod segment;
+pub mod shaders;
 pub mod shading;
 
 use std::path::PathBuf;

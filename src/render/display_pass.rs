@@ -74,7 +74,7 @@ impl DisplayPass {
         };
         let factor = match enhancement {
             Enhancement::Factor(f) => Some(f),
-            _ => fused.as_ref().and_then(|f| f.factor.as_ref()),
+            _ => fused.as_ref().map(|f| f.factor_slot()),
         };
         // Without a selection the shader's highlight is specialized away and
         // one zero word stands in for the bits.
@@ -119,10 +119,15 @@ impl DisplayPass {
                 &shaders::features(&[("ENHANCE", factor.is_some()), ("MSAA", targets.multisampled())]),
             ),
         };
-        let spec = [(highlight, dp::SPEC_HIGHLIGHT), (targets.color(), dp::SPEC_COLOR)]
-            .iter()
-            .filter(|(on, _)| *on)
-            .fold(0, |word, (_, bit)| word | bit);
+        let keeps_factor = fused.as_ref().is_some_and(|f| f.kept_factor().is_some());
+        let spec = [
+            (highlight, dp::SPEC_HIGHLIGHT),
+            (targets.color(), dp::SPEC_COLOR),
+            (keeps_factor, dp::SPEC_FACTOR),
+        ]
+        .iter()
+        .filter(|(on, _)| *on)
+        .fold(0, |word, (_, bit)| word | bit);
         let pipeline = pipeline::compute_pipeline(device, &bound.layout, spirv, spec, "display pipeline")?;
         let reference = sel_in.reference.unwrap_or(0);
         let bg = settings.background.map(|c| c as f32);
@@ -150,7 +155,7 @@ impl DisplayPass {
 
     /// The fused enhancement's factor image, where it keeps one.
     pub fn factor(&self) -> Option<&Image> {
-        self.fused.as_ref().and_then(|f| f.factor.as_ref())
+        self.fused.as_ref().and_then(|f| f.kept_factor())
     }
 
     /// Every image the pass writes.

@@ -100,24 +100,26 @@ struct RowsBlur {
 pub struct FusedParts {
     pub settings: FusedEnhancement,
     rows: Option<RowsBlur>,
-    pub factor: Option<Image>,
+    /// The factor at the targets' size where the settings keep it, else a
+    /// one-texel placeholder for the slot (SPEC_FACTOR off: never written).
+    factor: Image,
 }
 
 impl FusedParts {
     pub fn new(device: &Arc<Device>, targets: &GBufferTargets, settings: FusedEnhancement) -> Result<Self, GpuError> {
-        let factor = if settings.keep_factor {
-            Some(Image::new(
-                device,
-                ImageDesc::new_2d(
-                    vk::Format::R32_SFLOAT,
-                    targets.extent,
-                    vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_SRC,
-                ),
-                "enhance factor",
-            )?)
-        } else {
-            None
+        let (extent, name) = match settings.keep_factor {
+            true => (targets.extent, "enhance factor"),
+            false => ([1, 1], "unused enhance factor placeholder"),
         };
+        let factor = Image::new(
+            device,
+            ImageDesc::new_2d(
+                vk::Format::R32_SFLOAT,
+                extent,
+                vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_SRC,
+            ),
+            name,
+        )?;
         let rows = match (settings.form, settings.unsharp.enabled) {
             (FusedForm::Runs, true) => Some(RowsBlur::new(device, targets, &settings.unsharp)?),
             _ => None,
@@ -143,11 +145,7 @@ impl FusedParts {
     /// packed normal target holds the intensity (and no target of its own).
     pub fn shader(&self, packed_intensity: bool) -> &'static [u8] {
         let s = &self.settings;
-        let mut defines = shaders::features(&[
-            ("EDGES", s.edges.enabled),
-            ("UNSHARP", s.unsharp.enabled),
-            ("FACTOR", self.factor.is_some()),
-        ]);
+        let mut defines = shaders::features(&[("EDGES", s.edges.enabled), ("UNSHARP", s.unsharp.enabled)]);
         match s.form {
             FusedForm::Runs => {
                 if s.unsharp.enabled {
@@ -166,8 +164,18 @@ impl FusedParts {
         }
     }
 
+    /// The factor image where the settings keep it.
+    pub fn kept_factor(&self) -> Option<&Image> {
+        self.settings.keep_factor.then_some(&self.factor)
+    }
+
+    /// What the factor slot is bound to.
+    pub fn factor_slot(&self) -> &Image {
+        &self.factor
+    }
+
     pub fn images(&self) -> Vec<&Image> {
-        self.factor.iter().collect()
+        self.kept_factor().into_iter().collect()
     }
 
     /// Records the dispatch before the composite, where the form has one.
@@ -189,9 +197,8 @@ impl FusedParts {
         if self.rows.is_some() {
             ctx.memory_barrier(Access::ComputeStorageWrite, Access::ComputeStorageRead);
         }
-        if let Some(f) = &self.factor {
-            ctx.overwrite(f, Access::ComputeStorageWrite);
-        }
+        // The placeholder too: its descriptor names the general layout.
+        ctx.overwrite(&self.factor, Access::ComputeStorageWrite);
     }
 
     pub fn push(&self, display: DisplayPush, depth: DepthFrame) -> FusedPush {

@@ -156,6 +156,8 @@ pub mod display {
         SPEC_HIGHLIGHT = 1,
         // The intensity target holds a colour.
         SPEC_COLOR = 2,
+        // The fused forms also store the factor (for read-back).
+        SPEC_FACTOR = 4,
     );
 
     pub const INTERFACE: Interface = Interface {

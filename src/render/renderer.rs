@@ -233,6 +233,152 @@ fn depth_frame(scene: &Scene, camera: &Camera) -> DepthFrame {
     }
 }
 
+/// The image size, checked against the device: returns the supersampling
+/// stride.
+fn check_extent(device: &Device, settings: &RenderSettings) -> Result<u32, GpuError> {
+    let [w, h] = settings.extent;
+    let max = device.properties.limits.max_image_dimension2_d;
+    if w == 0 || h == 0 {
+        return Err(GpuError::NoPixels {
+            what: "image size",
+            extent: [w, h],
+        });
+    }
+    if w > max || h > max {
+        return Err(GpuError::DeviceLimit {
+            what: "image width or height in pixels",
+            limit: max.into(),
+            asked: w.max(h).into(),
+        });
+    }
+    let (stride, _) = sample_layout(settings.samples);
+    if w.max(h) as u64 * stride as u64 > max as u64 {
+        return Err(GpuError::DeviceLimit {
+            what: "supersampled G-buffer width or height in pixels",
+            limit: max.into(),
+            asked: w.max(h) as u64 * stride as u64,
+        });
+    }
+    Ok(stride)
+}
+
+/// What the style asks the G-buffer shaders to read, each only where some
+/// object uses it.
+struct StyleResources {
+    plan: TransferPlan,
+    transfer: Option<TransferArray>,
+    curves: Option<Buffer>,
+    images: Option<ImageArray>,
+    /// Some projected texture has colour.
+    colored_images: bool,
+    contours: Option<ContourBuffer>,
+    paper_listing: bool,
+}
+
+impl StyleResources {
+    fn new(
+        device: &Arc<Device>,
+        ctx: &CommandContext,
+        resolved: &Resolved,
+        look: &Look,
+        settings: &RenderSettings,
+        stride: u32,
+    ) -> Result<Self, GpuError> {
+        let plan = TransferPlan::new(resolved, look.transfer_texels, settings.omega, settings.curves);
+        let transfer = match plan.needs_texture() {
+            true => Some(TransferArray::new(
+                device,
+                ctx,
+                &plan.layers,
+                plan.texels,
+                plan.channels,
+            )?),
+            false => None,
+        };
+        let curves = match plan.needs_curves() {
+            true => Some(Buffer::with_data(
+                device,
+                bytemuck::cast_slice(&plan.curve_points),
+                vk::BufferUsageFlags::STORAGE_BUFFER,
+                "analytic curve points",
+            )?),
+            false => None,
+        };
+        let image_plan = ImagePlan::new(resolved)?;
+        let images = match &image_plan {
+            Some(p) => Some(ImageArray::new(device, ctx, p)?),
+            None => None,
+        };
+        let contours = contour_records(resolved, stride as f32)
+            .map(|r| ContourBuffer::new(device, &r, stride as f32))
+            .transpose()?;
+        Ok(Self {
+            colored_images: image_plan.as_ref().is_some_and(|p| !p.gray),
+            paper_listing: resolved
+                .features
+                .iter()
+                .any(|f| f.gradient.formula == Formula::PaperListing),
+            plan,
+            transfer,
+            curves,
+            images,
+            contours,
+        })
+    }
+}
+
+/// The G-buffer's targets: normals only for edges (packed for the run
+/// form), a colour intensity where `color`.
+fn create_targets(
+    device: &Arc<Device>,
+    look: &Look,
+    settings: &RenderSettings,
+    fused: Option<FusedEnhancement>,
+    color: bool,
+) -> Result<GBufferTargets, GpuError> {
+    // The run form reads the edge test's inputs packed in one texel.
+    let normals = look.edges.enabled.then_some(match fused {
+        Some(FusedEnhancement {
+            form: FusedForm::Runs, ..
+        }) => NormalTarget::Packed,
+        _ => NormalTarget::Float16,
+    });
+    GBufferTargets::new(
+        device,
+        settings.extent,
+        normals,
+        settings.intensity,
+        color,
+        settings.samples,
+    )
+}
+
+/// The records and indirect commands, where the settings (or `auto` at
+/// this object count) feed objects indirectly.
+fn object_feed(
+    device: &Arc<Device>,
+    scene: &Scene,
+    settings: &RenderSettings,
+    pushes: &[ObjectPush],
+    models: &[ShadingModel],
+    order: &[u32],
+    visible: &[bool],
+) -> Result<Option<ObjectFeedBuffers>, GpuError> {
+    let indirect = settings
+        .objects
+        .indirect(scene.objects.len(), device.indirect_draws())
+        .map_err(|feature| GpuError::MissingFeature {
+            on: device.name.clone(),
+            feature: feature.into(),
+        })?;
+    match indirect {
+        true => Ok(Some(ObjectFeedBuffers::new(
+            device, scene, pushes, models, order, visible,
+        )?)),
+        false => Ok(None),
+    }
+}
+
 impl Renderer {
     pub fn new(
         device: &Arc<Device>,
@@ -241,29 +387,7 @@ impl Renderer {
         look: &Look,
         settings: RenderSettings,
     ) -> Result<Self, GpuError> {
-        let [w, h] = settings.extent;
-        let max = device.properties.limits.max_image_dimension2_d;
-        if w == 0 || h == 0 {
-            return Err(GpuError::NoPixels {
-                what: "image size",
-                extent: [w, h],
-            });
-        }
-        if w > max || h > max {
-            return Err(GpuError::DeviceLimit {
-                what: "image width or height in pixels",
-                limit: max.into(),
-                asked: w.max(h).into(),
-            });
-        }
-        let (stride, _) = sample_layout(settings.samples);
-        if w.max(h) as u64 * stride as u64 > max as u64 {
-            return Err(GpuError::DeviceLimit {
-                what: "supersampled G-buffer width or height in pixels",
-                limit: max.into(),
-                asked: w.max(h) as u64 * stride as u64,
-            });
-        }
+        let stride = check_extent(device, &settings)?;
         let ctx = CommandContext::new(device, "frame commands")?;
         // The three passes and up to four dispatches inside the enhancement.
         let timer = PassTimer::new(device, 7)?;
@@ -286,87 +410,28 @@ impl Renderer {
             ),
             "camera uniforms",
         )?;
-        let plan = TransferPlan::new(resolved, look.transfer_texels, settings.omega, settings.curves);
-        let transfer = if plan.needs_texture() {
-            Some(TransferArray::new(
-                device,
-                &ctx,
-                &plan.layers,
-                plan.texels,
-                plan.channels,
-            )?)
-        } else {
-            None
-        };
-        let curves = if plan.needs_curves() {
-            Some(Buffer::with_data(
-                device,
-                bytemuck::cast_slice(&plan.curve_points),
-                vk::BufferUsageFlags::STORAGE_BUFFER,
-                "analytic curve points",
-            )?)
-        } else {
-            None
-        };
-        let image_plan = ImagePlan::new(resolved)?;
-        let images = match &image_plan {
-            Some(p) => Some(ImageArray::new(device, &ctx, p)?),
-            None => None,
-        };
-        let colored_images = image_plan.as_ref().is_some_and(|p| !p.gray);
-        let contours = contour_records(resolved, stride as f32)
-            .map(|r| ContourBuffer::new(device, &r, stride as f32))
-            .transpose()?;
-        let paper_listing = resolved
-            .features
-            .iter()
-            .any(|f| f.gradient.formula == Formula::PaperListing);
+        let style = StyleResources::new(device, &ctx, resolved, look, &settings, stride)?;
         let fused = fused_enhancement(look, &settings);
-        // The run form reads the edge test's inputs packed in one texel.
-        let normals = look.edges.enabled.then_some(match fused {
-            Some(FusedEnhancement {
-                form: FusedForm::Runs, ..
-            }) => NormalTarget::Packed,
-            _ => NormalTarget::Float16,
-        });
-        let targets = GBufferTargets::new(
-            device,
-            settings.extent,
-            normals,
-            settings.intensity,
-            models_in_use.contains(&ShadingModel::Gooch) || plan.uses_ramps() || colored_images,
-            settings.samples,
-        )?;
-        let pushes = object_pushes(scene, resolved, &plan, origin);
+        let color = models_in_use.contains(&ShadingModel::Gooch) || style.plan.uses_ramps() || style.colored_images;
+        let targets = create_targets(device, look, &settings, fused, color)?;
+        let pushes = object_pushes(scene, resolved, &style.plan, origin);
         let visible: Vec<bool> = resolved.features.iter().map(|f| f.visible).collect();
-        let indirect = settings
-            .objects
-            .indirect(scene.objects.len(), device.indirect_draws())
-            .map_err(|feature| GpuError::MissingFeature {
-                on: device.name.clone(),
-                feature: feature.into(),
-            })?;
-        let feed = match indirect {
-            true => Some(ObjectFeedBuffers::new(
-                device, scene, &pushes, &models, &order, &visible,
-            )?),
-            false => None,
-        };
+        let feed = object_feed(device, scene, &settings, &pushes, &models, &order, &visible)?;
         let placeholders = Placeholders::new(device, &ctx)?;
         let gbuffer = GBufferPass::new(
             device,
             &targets,
             &camera,
             &GBufferFeatures {
-                transfer: transfer.as_ref(),
-                curves: curves.as_ref(),
-                paper_listing,
+                transfer: style.transfer.as_ref(),
+                curves: style.curves.as_ref(),
+                paper_listing: style.paper_listing,
                 depth: settings.depth,
                 models: models_in_use.clone(),
                 vertex_normals,
                 records: feed.as_ref().map(|f| &f.records),
-                images: images.as_ref(),
-                contours: contours.as_ref().map(|c| &c.buffer),
+                images: style.images.as_ref(),
+                contours: style.contours.as_ref().map(|c| &c.buffer),
                 placeholders: &placeholders,
             },
         )?;
@@ -383,6 +448,15 @@ impl Renderer {
             &settings.selection,
             max_id,
         )?;
+        let StyleResources {
+            plan,
+            transfer,
+            curves,
+            images,
+            contours,
+            paper_listing,
+            ..
+        } = style;
         Ok(Self {
             ctx,
             timer,

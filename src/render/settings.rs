@@ -36,13 +36,13 @@ pub enum CurveEval {
 }
 
 /// Workgroup shape of the fused enhancement: the pixels of one shared tile.
+/// The two that `bench enhance` measures; each shape is a compiled variant
+/// (a workgroup size is constant in the shader).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Tile {
     #[default]
     T16x16,
     T32x8,
-    T8x8,
-    T64x4,
 }
 
 impl Tile {
@@ -50,8 +50,6 @@ impl Tile {
         match self {
             Tile::T16x16 => [16, 16],
             Tile::T32x8 => [32, 8],
-            Tile::T8x8 => [8, 8],
-            Tile::T64x4 => [64, 4],
         }
     }
 
@@ -60,8 +58,6 @@ impl Tile {
         match self {
             Tile::T16x16 => None,
             Tile::T32x8 => Some("TILE_32X8"),
-            Tile::T8x8 => Some("TILE_8X8"),
-            Tile::T64x4 => Some("TILE_64X4"),
         }
     }
 }
@@ -104,8 +100,6 @@ impl EnhanceMethod {
             EnhanceMethod::Separate,
             EnhanceMethod::SharedTile(Tile::T16x16),
             EnhanceMethod::SharedTile(Tile::T32x8),
-            EnhanceMethod::SharedTile(Tile::T8x8),
-            EnhanceMethod::SharedTile(Tile::T64x4),
         ];
         all.into_iter().find(|m| m.name() == s).ok_or_else(|| {
             let names: Vec<String> = all.iter().map(|m| m.name()).collect();
