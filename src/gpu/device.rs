@@ -308,24 +308,34 @@ impl Device {
             what: name.into(),
             message: "allocator lock poisoned".into(),
         })?;
-        a.allocate(&AllocationCreateDesc {
-            name,
-            requirements,
-            location,
-            linear,
-            allocation_scheme: AllocationScheme::GpuAllocatorManaged,
-        })
-        .map_err(|e| GpuError::Alloc {
-            what: name.into(),
-            message: e.to_string(),
-        })
+        let allocation = a
+            .allocate(&AllocationCreateDesc {
+                name,
+                requirements,
+                location,
+                linear,
+                allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+            })
+            .map_err(|e| GpuError::Alloc {
+                what: name.into(),
+                message: e.to_string(),
+            })?;
+        self.lifetimes.allocated(allocation.size(), false);
+        Ok(allocation)
     }
 
+    /// Live allocations (the allocator's count) and their bytes as asked
+    /// for.
     pub(super) fn allocator_report(&self) -> (usize, u64) {
-        self.allocator.lock().map_or((0, 0), |a| allocation_totals(&a))
+        let count = self
+            .allocator
+            .lock()
+            .map_or(0, |a| a.generate_report().allocations.len());
+        (count, self.lifetimes.allocated_bytes())
     }
 
     pub fn free(&self, allocation: Allocation) {
+        self.lifetimes.allocated(allocation.size(), true);
         if let Ok(mut a) = self.allocator.lock() {
             if let Err(e) = a.free(allocation) {
                 log::error!("freeing GPU memory failed: {e}");
@@ -386,12 +396,4 @@ impl Drop for Device {
             self.raw.destroy_device(None);
         }
     }
-}
-
-/// Allocations and the bytes asked for, not the blocks' allocated bytes:
-/// those include alignment padding, which depends on where each allocation
-/// happened to land.
-pub fn allocation_totals(allocator: &Allocator) -> (usize, u64) {
-    let r = allocator.generate_report();
-    (r.allocations.len(), r.allocations.iter().map(|a| a.size).sum())
 }

@@ -35,6 +35,10 @@ struct Queue {
 #[derive(Default)]
 pub struct Lifetimes {
     live: AtomicI64,
+    /// Bytes of GPU memory allocated and not yet freed, as asked for (the
+    /// allocator's own report counts alignment padding, which depends on
+    /// where each allocation lands).
+    bytes: AtomicI64,
     queue: Mutex<Queue>,
 }
 
@@ -45,6 +49,15 @@ impl Lifetimes {
 
     pub fn destroyed(&self, n: i64) {
         self.live.fetch_sub(n, Ordering::Relaxed);
+    }
+
+    pub fn allocated(&self, bytes: u64, freed: bool) {
+        let signed = if freed { -(bytes as i64) } else { bytes as i64 };
+        self.bytes.fetch_add(signed, Ordering::Relaxed);
+    }
+
+    pub fn allocated_bytes(&self) -> u64 {
+        self.bytes.load(Ordering::Relaxed).max(0) as u64
     }
 
     pub fn live(&self) -> i64 {

@@ -96,7 +96,11 @@ pub struct PanelTrace<'a> {
 pub struct Resources {
     pub vk_objects: i64,
     pub gpu_allocations: usize,
+    /// The renderer's bytes, as asked for.
     pub gpu_bytes: u64,
+    /// The UI's bytes: its mesh buffers grow to the largest mesh drawn so
+    /// far and never shrink, so this moves with the panel's text.
+    pub ui_bytes: u64,
     pub egui_textures: usize,
     /// Objects in the deletion queue (counted in `vk_objects` until then).
     pub retired_pending: usize,
@@ -166,6 +170,7 @@ pub fn trace_line(
         "vk_objects": res.vk_objects,
         "gpu_allocations": res.gpu_allocations,
         "gpu_bytes": res.gpu_bytes,
+        "ui_bytes": res.ui_bytes,
         "egui_textures": res.egui_textures,
         "retired_pending": res.retired_pending,
         "rss_kb": res.rss_kb,

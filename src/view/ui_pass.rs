@@ -111,9 +111,10 @@ impl UiPass {
 
     /// The UI allocator's allocations and their bytes.
     pub fn allocation_report(&self) -> (usize, u64) {
-        self.allocator
-            .lock()
-            .map_or((0, 0), |a| crate::gpu::device::allocation_totals(&a))
+        self.allocator.lock().map_or((0, 0), |a| {
+            let r = a.generate_report();
+            (r.allocations.len(), r.total_allocated_bytes)
+        })
     }
 
     /// Records the meshes; `cmd` is inside the render pass.

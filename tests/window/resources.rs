@@ -9,9 +9,20 @@ fn resources(t: &Value) -> [u64; 4] {
         .map(|k| t[k].as_u64().unwrap_or_else(|| panic!("the trace counts {k}: {t}")))
 }
 
+/// egui's mesh buffers grow to the largest mesh drawn and stay: a longer
+/// status line after the warm-up adds a few vertices (20 bytes each), a
+/// leak adds without bound. Allowed: 16 KiB over the warm-up's.
+fn ui_bytes_bounded(t: &Value, warm: &Value) {
+    let (now, then) = (t["ui_bytes"].as_u64().unwrap(), warm["ui_bytes"].as_u64().unwrap());
+    assert!(
+        now <= then + (16 << 10),
+        "UI bytes {now}, {then} after the warm-up: {t}"
+    );
+}
+
 /// A long drag, a resize and repeated edits leave the Vulkan objects, GPU
-/// allocations and bytes and egui textures exactly as they were after the
-/// warm-up; RSS is printed, never compared (the driver's own allocations
+/// allocations, the renderer's bytes and egui textures exactly as they were
+/// after the warm-up, and egui's mesh bytes within a bound; RSS is printed, never compared (the driver's own allocations
 /// move it by megabytes).
 #[test]
 fn a_long_drag_a_resize_and_edits_leave_every_resource_count_as_it_was() {
@@ -32,13 +43,15 @@ fn a_long_drag_a_resize_and_edits_leave_every_resource_count_as_it_was() {
     select_motor(&mut v);
     let f = widget_at(&v, "f");
     v.act("f typed", |v| type_into(v, f, "1"), |t| t["undo"] == 1);
-    let first = resources(&settled(&mut v));
+    let first_trace = settled(&mut v);
+    let first = resources(&first_trace);
     for n in 2..=10u64 {
         let text = if n % 2 == 1 { "1" } else { "0.5" };
         v.act("f typed", |v| type_into(v, f, text), |t| t["undo"].as_u64() == Some(n));
     }
     let t = settled(&mut v);
     assert_eq!(resources(&t), first, "ten edits: {t}");
+    ui_bytes_bounded(&t, &first_trace);
     v.act(
         "nothing selected",
         |v| double_click(v, [2, 2]),
@@ -96,6 +109,7 @@ fn a_long_drag_a_resize_and_edits_leave_every_resource_count_as_it_was() {
     }
     let t = settled(&mut v);
     assert_eq!(resources(&t), warm, "after the resize: {t}");
+    ui_bytes_bounded(&t, &first_trace);
     // The prompt needs more room than 400×240 gives it.
     v.act(
         "a larger window",

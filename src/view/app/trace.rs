@@ -34,7 +34,8 @@ impl Live {
         Resources {
             vk_objects: self.device.live_objects(),
             gpu_allocations: a + ua,
-            gpu_bytes: b + ub,
+            gpu_bytes: b,
+            ui_bytes: ub,
             egui_textures: self.presenter.ui.textures(),
             retired_pending: self.device.retired_pending(),
             rss_kb: crate::view::status::rss_kb(),
