@@ -6,7 +6,9 @@
 
 use glam::DVec3;
 
-use crate::camera::{default_camera_with_fov, scene_frame, Camera, DepthConvention, Orbit, Projection};
+use crate::camera::{
+    default_camera_with_fov, scene_frame, Camera, DepthConvention, Orbit, Projection, DEFAULT_FOV_Y_DEG,
+};
 use crate::scene::Bounds;
 
 /// The standard views of technical drawing, in the scene's frame (glTF:
@@ -26,6 +28,18 @@ pub enum NamedView {
 
 /// The isometric view's elevation, atan(1/√2) ≈ 35.264°: every axis is
 /// foreshortened alike (ISO 5456-3, 4.2).
+/// The default camera fitted to a scene's framing bounds (its sphere, up
+/// axis and box corners), with the field of view `fov_y` (radians).
+pub fn fitted_camera(bounds: &Bounds, aspect: f64, orbit: Orbit, fov_y: f64) -> Camera {
+    default_camera_with_fov(bounds.sphere, bounds.up, &bounds.points, aspect, orbit, fov_y)
+}
+
+/// The three-quarter default view of a scene for an image of `extent`.
+pub fn default_view(bounds: &Bounds, extent: [u32; 2]) -> Camera {
+    let aspect = extent[0] as f64 / extent[1] as f64;
+    fitted_camera(bounds, aspect, Orbit::default(), DEFAULT_FOV_Y_DEG.to_radians())
+}
+
 pub fn isometric_elevation_deg() -> f64 {
     (1.0 / 2f64.sqrt()).atan().to_degrees()
 }
@@ -194,7 +208,7 @@ impl ViewSpec {
     /// The camera this view gives for a scene and an image aspect.
     pub fn camera(&self, bounds: &Bounds, aspect: f64, depth: DepthConvention) -> Camera {
         let fov_y = self.fov_y_deg.to_radians();
-        let fitted = || default_camera_with_fov(bounds.sphere, bounds.up, &bounds.points, aspect, self.orbit, fov_y);
+        let fitted = || fitted_camera(bounds, aspect, self.orbit, fov_y);
         let mut c = match (self.projection, self.target) {
             (ProjectionKind::Perspective, None) => {
                 // Exactly today's default framing, near plane included.
@@ -208,7 +222,7 @@ impl ViewSpec {
                 };
                 let mut c = Camera {
                     projection: Projection::Orthographic { height: 1.0 },
-                    ..default_camera_with_fov(bounds.sphere, bounds.up, &bounds.points, aspect, unzoomed, fov_y)
+                    ..fitted_camera(bounds, aspect, unzoomed, fov_y)
                 }
                 .fit_points(&bounds.points, aspect);
                 if let Projection::Orthographic { height } = c.projection {
@@ -246,10 +260,8 @@ impl ViewSpec {
             true => 0.0,
             false => dir.dot(side).atan2(dir.dot(front)).to_degrees(),
         };
-        let fitted = default_camera_with_fov(
-            bounds.sphere,
-            bounds.up,
-            &bounds.points,
+        let fitted = fitted_camera(
+            bounds,
             aspect,
             Orbit {
                 azimuth_deg,

@@ -18,7 +18,7 @@ use super::measure::{interleaved, Subject};
 use super::report::{BenchReport, Csv, Plot, Text};
 use crate::accuracy::{compare_gbuffer, image_error, supersampled_reference, ReferenceFrame, Supersampled};
 use crate::app::load_scene;
-use crate::camera::{default_camera, Orbit};
+use crate::framing::default_view;
 use crate::framing::{NamedView, ProjectionKind, ViewSpec};
 use crate::gpu::{Device, Instance};
 use crate::render::settings::{CurveEval, IntensityFormat, OmegaEval, Origin, RenderSettings, SAMPLE_COUNTS};
@@ -444,13 +444,7 @@ fn reference(
     style.look.unsharp.enabled = false;
     let resolved = style.resolve(scene)?;
     let bounds = scene.bounds();
-    let camera = default_camera(
-        bounds.sphere,
-        bounds.up,
-        &bounds.points,
-        extent[0] as f64 / extent[1] as f64,
-        Orbit::default(),
-    );
+    let camera = default_view(&bounds, extent);
     let big = RenderSettings::new([extent[0] * SUPERSAMPLE, extent[1] * SUPERSAMPLE]);
     let mut r = Renderer::new(device, scene, &resolved, &style.look, big).context("the supersampled reference")?;
     let req = FrameRequest {

@@ -18,7 +18,7 @@ use super::measure::progress;
 use super::report::{BenchReport, Csv, Text};
 use super::shading::per_object_style;
 use crate::app::load_scene;
-use crate::camera::{default_camera, Orbit};
+use crate::framing::default_view;
 use crate::gpu::{Device, Instance};
 use crate::render::settings::ObjectFeed;
 use crate::render::{FrameRequest, RenderSettings, Renderer};
@@ -90,13 +90,7 @@ struct Report<'a> {
 fn measure(device: &std::sync::Arc<Device>, scene: &Scene, args: &Args) -> Result<Vec<Row>> {
     let extent = [args.width, args.height];
     let bounds = scene.bounds();
-    let camera = default_camera(
-        bounds.sphere,
-        bounds.up,
-        &bounds.points,
-        extent[0] as f64 / extent[1] as f64,
-        Orbit::default(),
-    );
+    let camera = default_view(&bounds, extent);
     let merged = scene.merged();
     let enhance = !args.no_enhance;
     let mut subjects = Vec::new();

@@ -14,7 +14,7 @@ use super::chart::{self, Chart, Scale, Series};
 use super::measure::{interleaved, Subject};
 use super::report::{self, BenchReport, Csv, Plot, Text};
 use crate::app::load_scene;
-use crate::camera::{default_camera, Orbit};
+use crate::framing::default_view;
 use crate::gpu::{Device, Instance};
 use crate::render::settings::{EnhanceMethod, Tile};
 use crate::render::{FrameRequest, RenderSettings, Renderer};
@@ -149,13 +149,7 @@ pub fn run(args: &Args) -> Result<()> {
     let mut rows = Vec::new();
     for (scene, extent) in scenes(args)? {
         let bounds = scene.bounds();
-        let camera = default_camera(
-            bounds.sphere,
-            bounds.up,
-            &bounds.points,
-            extent[0] as f64 / extent[1] as f64,
-            Orbit::default(),
-        );
+        let camera = default_view(&bounds, extent);
         let mut subjects = Vec::new();
         let mut images = Vec::new();
         for c in CANDIDATES {

@@ -13,7 +13,7 @@ use super::datasets::{generate, TABLE_1};
 use super::measure::{interleaved, Subject};
 use super::report::{BenchReport, Csv, Text};
 use crate::app::load_scene;
-use crate::camera::{default_camera, Orbit};
+use crate::framing::default_view;
 use crate::gpu::{Device, Instance};
 use crate::render::settings::ObjectFeed;
 use crate::render::{RenderSettings, Renderer};
@@ -113,7 +113,6 @@ fn datasets(args: &Args) -> Result<Vec<Scene>> {
 
 pub fn run(args: &Args) -> Result<()> {
     let extent = [args.width, args.height];
-    let aspect = extent[0] as f64 / extent[1] as f64;
     let instance = Instance::new(false)?;
     let device = Device::new(instance, args.common.device.as_deref())?;
     let device_name = format!("{} ({})", device.name, device.driver);
@@ -122,7 +121,7 @@ pub fn run(args: &Args) -> Result<()> {
     let count = sets.len();
     for (d, scene) in sets.into_iter().enumerate() {
         let bounds = scene.bounds();
-        let camera = default_camera(bounds.sphere, bounds.up, &bounds.points, aspect, Orbit::default());
+        let camera = default_view(&bounds, extent);
         // (technique, enhance, scene, style, object feed) per configuration
         // of this dataset; "indirect" is the gradient drawn indirectly
         // whatever the object count (auto does so from its crossover).

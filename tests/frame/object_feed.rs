@@ -7,7 +7,7 @@
 use std::sync::Arc;
 
 use projtex::bench::datasets::generate;
-use projtex::camera::{default_camera, Orbit};
+use projtex::framing::default_view;
 use projtex::gpu::{Device, Instance};
 use projtex::look::Resolved;
 use projtex::render::settings::{ObjectFeed, Selection};
@@ -57,13 +57,7 @@ fn renderer(device: &Arc<Device>, scene: &Scene, resolved: &Resolved, style: &St
 
 fn image(r: &mut Renderer, scene: &Scene) -> image::RgbaImage {
     let bounds = scene.bounds();
-    let camera = default_camera(
-        bounds.sphere,
-        bounds.up,
-        &bounds.points,
-        EXTENT[0] as f64 / EXTENT[1] as f64,
-        Orbit::default(),
-    );
+    let camera = default_view(&bounds, EXTENT);
     let req = FrameRequest {
         output: true,
         ..FrameRequest::default()
