@@ -23,6 +23,13 @@ pub struct Device {
     pub queue_family: u32,
     /// Nanoseconds per timestamp tick; `None` when the queue has no timestamps.
     pub timestamp_period_ns: Option<f64>,
+    /// The queue's valid timestamp bits (0 without timestamps).
+    pub timestamp_bits: u32,
+    /// Which of the profiling features asked for at creation are on.
+    pub profiling: Profiling,
+    /// VK_EXT_calibrated_timestamps, enabled only for traces and only where
+    /// the device relates its clock to CLOCK_MONOTONIC.
+    calibration: Option<ash::ext::calibrated_timestamps::Device>,
     /// The optional features that were enabled: only the two that indirect
     /// multi-draws need (`multi_draw_indirect`, `draw_indirect_first_instance`),
     /// where the device has them.
@@ -33,6 +40,29 @@ pub struct Device {
     allocator: ManuallyDrop<Mutex<Allocator>>,
     debug: Option<ash::ext::debug_utils::Device>,
     pub(super) lifetimes: super::lifetime::Lifetimes,
+}
+
+/// Profiling capabilities, enabled at creation only when asked for: a
+/// device opened without them has no query feature or extension more.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Profiling {
+    /// `pipelineStatisticsQuery` (`--stats`); asking for it on a device
+    /// without it fails.
+    pub statistics: bool,
+    /// VK_EXT_calibrated_timestamps (`--trace`), where the device has it
+    /// with the CLOCK_MONOTONIC domain; traces align at the submission
+    /// otherwise.
+    pub calibrated_timestamps: bool,
+}
+
+/// One reading of the device's timestamp clock and CLOCK_MONOTONIC taken
+/// together (`vkGetCalibratedTimestampsEXT`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Calibration {
+    pub device_ticks: u64,
+    pub host_ns: u64,
+    /// The driver's bound on the two readings' distance, in ns.
+    pub max_deviation_ns: u64,
 }
 
 /// A physical device with a graphics+compute queue family (that can
@@ -192,32 +222,52 @@ impl Device {
     /// Opens a device: the one whose name contains `want` (case-insensitive)
     /// if given, else the most capable one that has a graphics+compute queue.
     pub fn new(instance: Arc<Instance>, want: Option<&str>) -> Result<Arc<Self>, GpuError> {
-        Self::open(instance, want, None)
+        Self::open(instance, want, None, Profiling::default())
     }
 
-    /// Like [`Device::new`], for a device that presents to `surface`: its
-    /// queue family must be able to, and VK_KHR_swapchain is enabled.
-    pub fn presenting(instance: Arc<Instance>, want: Option<&str>, surface: &Surface) -> Result<Arc<Self>, GpuError> {
-        Self::open(instance, want, Some(surface))
+    /// [`Device::new`] with the profiling features asked for.
+    pub fn profiled(instance: Arc<Instance>, want: Option<&str>, profiling: Profiling) -> Result<Arc<Self>, GpuError> {
+        Self::open(instance, want, None, profiling)
     }
 
-    fn open(instance: Arc<Instance>, want: Option<&str>, surface: Option<&Surface>) -> Result<Arc<Self>, GpuError> {
+    /// Like [`Device::profiled`], for a device that presents to `surface`:
+    /// its queue family must be able to, and VK_KHR_swapchain is enabled.
+    pub fn presenting(
+        instance: Arc<Instance>,
+        want: Option<&str>,
+        surface: &Surface,
+        profiling: Profiling,
+    ) -> Result<Arc<Self>, GpuError> {
+        Self::open(instance, want, Some(surface), profiling)
+    }
+
+    fn open(
+        instance: Arc<Instance>,
+        want: Option<&str>,
+        surface: Option<&Surface>,
+        profiling: Profiling,
+    ) -> Result<Arc<Self>, GpuError> {
         let chosen = pick(&instance, want, surface)?;
-        Self::create(instance, chosen, surface.is_some())
+        Self::create(instance, chosen, surface.is_some(), profiling)
     }
 
     /// Opens the logical device of `c` with its one queue and the memory
     /// allocator; `presents` enables VK_KHR_swapchain.
-    fn create(instance: Arc<Instance>, c: Candidate, presents: bool) -> Result<Arc<Self>, GpuError> {
+    fn create(instance: Arc<Instance>, c: Candidate, presents: bool, asked: Profiling) -> Result<Arc<Self>, GpuError> {
         let priorities = [1.0f32];
         let queue_info = [vk::DeviceQueueCreateInfo::default()
             .queue_family_index(c.queue_family)
             .queue_priorities(&priorities)];
-        let (features, shader_draw_parameters) = optional_features(&instance, c.physical);
-        let extensions = match presents {
+        let (mut features, shader_draw_parameters) = optional_features(&instance, c.physical);
+        let profiling = profiling_support(&instance, &c, asked)?;
+        features.pipeline_statistics_query = profiling.statistics.into();
+        let mut extensions = match presents {
             true => vec![ash::khr::swapchain::NAME.as_ptr()],
             false => Vec::new(),
         };
+        if profiling.calibrated_timestamps {
+            extensions.push(ash::ext::calibrated_timestamps::NAME.as_ptr());
+        }
         let mut v11 = vk::PhysicalDeviceVulkan11Features::default().shader_draw_parameters(shader_draw_parameters);
         let info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queue_info)
@@ -247,11 +297,17 @@ impl Device {
         let debug = instance
             .debug_utils
             .then(|| ash::ext::debug_utils::Device::new(&instance.raw, &raw));
+        let calibration = profiling
+            .calibrated_timestamps
+            .then(|| ash::ext::calibrated_timestamps::Device::new(&instance.raw, &raw));
         let device = Arc::new(Self {
             raw,
             driver: driver_name(&instance, c.physical),
             physical: c.physical,
             timestamp_period_ns: (c.timestamp_bits > 0).then_some(c.properties.limits.timestamp_period as f64),
+            timestamp_bits: c.timestamp_bits,
+            profiling,
+            calibration,
             properties: c.properties,
             name: c.name,
             instance,
@@ -359,6 +415,27 @@ impl Device {
         self.multi_draw_indirect() && self.shader_draw_parameters
     }
 
+    /// The device clock and CLOCK_MONOTONIC read together; `None` without
+    /// calibrated timestamps.
+    pub fn calibrate(&self) -> Result<Option<Calibration>, GpuError> {
+        let Some(loader) = &self.calibration else {
+            return Ok(None);
+        };
+        let info = [
+            vk::CalibratedTimestampInfoEXT::default().time_domain(vk::TimeDomainEXT::DEVICE),
+            vk::CalibratedTimestampInfoEXT::default().time_domain(vk::TimeDomainEXT::CLOCK_MONOTONIC),
+        ];
+        // SAFETY: the extension is enabled on this device and both domains
+        // are calibrateable (`profiling_support`).
+        let (values, max_deviation_ns) =
+            unsafe { loader.get_calibrated_timestamps(&info) }.call("vkGetCalibratedTimestampsEXT")?;
+        Ok(Some(Calibration {
+            device_ticks: values[0],
+            host_ns: values[1],
+            max_deviation_ns,
+        }))
+    }
+
     pub fn is_lavapipe(&self) -> bool {
         self.name.contains("llvmpipe")
     }
@@ -377,11 +454,42 @@ impl Device {
     }
 }
 
-fn has_swapchain_extension(instance: &Instance, pd: vk::PhysicalDevice) -> bool {
+/// What of `asked` the candidate can have: statistics must be there when
+/// asked for; calibrated timestamps are dropped where the device lacks the
+/// extension, timestamps, or the CLOCK_MONOTONIC domain.
+fn profiling_support(instance: &Instance, c: &Candidate, asked: Profiling) -> Result<Profiling, GpuError> {
+    // SAFETY: `c.physical` comes from this instance.
+    let supported = unsafe { instance.raw.get_physical_device_features(c.physical) };
+    if asked.statistics && supported.pipeline_statistics_query != vk::TRUE {
+        return Err(GpuError::MissingFeature {
+            on: c.name.clone(),
+            feature: "pipeline statistics queries (pipelineStatisticsQuery), which --stats reads".into(),
+        });
+    }
+    let calibrated = asked.calibrated_timestamps
+        && c.timestamp_bits > 0
+        && has_device_extension(instance, c.physical, ash::ext::calibrated_timestamps::NAME)
+        && {
+            let loader = ash::ext::calibrated_timestamps::Instance::new(&instance.entry, &instance.raw);
+            // SAFETY: the extension is present on this physical device.
+            let domains =
+                unsafe { loader.get_physical_device_calibrateable_time_domains(c.physical) }.unwrap_or_default();
+            domains.contains(&vk::TimeDomainEXT::DEVICE) && domains.contains(&vk::TimeDomainEXT::CLOCK_MONOTONIC)
+        };
+    Ok(Profiling {
+        statistics: asked.statistics,
+        calibrated_timestamps: calibrated,
+    })
+}
+
+fn has_device_extension(instance: &Instance, pd: vk::PhysicalDevice, name: &std::ffi::CStr) -> bool {
     // SAFETY: `pd` comes from this instance.
     let exts = unsafe { instance.raw.enumerate_device_extension_properties(pd) }.unwrap_or_default();
-    exts.iter()
-        .any(|e| e.extension_name_as_c_str() == Ok(ash::khr::swapchain::NAME))
+    exts.iter().any(|e| e.extension_name_as_c_str() == Ok(name))
+}
+
+fn has_swapchain_extension(instance: &Instance, pd: vk::PhysicalDevice) -> bool {
+    has_device_extension(instance, pd, ash::khr::swapchain::NAME)
 }
 
 impl Drop for Device {

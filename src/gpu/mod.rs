@@ -20,7 +20,7 @@ pub mod swapchain;
 pub mod timestamps;
 
 pub use buffer::{Buffer, BufferDesc};
-pub use device::Device;
+pub use device::{Calibration, Device, Profiling};
 pub use error::{GpuError, VkResultExt};
 pub use image::{Image, ImageDesc};
 pub use instance::{Instance, ValidationLog};

@@ -237,9 +237,14 @@ impl Selection {
 pub struct RenderSettings {
     pub extent: [u32; 2],
     pub selection: Selection,
-    /// Wrap each object's draws in a debug label (for captures; it costs
-    /// two calls per object, so benchmarks leave it off).
+    /// Wrap each object's draws, and each dispatch, in a debug label (for
+    /// captures and validation messages; it costs two calls per object, so
+    /// renders leave it off unless asked).
     pub label_objects: bool,
+    /// Pipeline statistics per pass (`--stats`): a query pool exists only
+    /// then, and the device must have been opened with
+    /// `Profiling::statistics`.
+    pub statistics: bool,
     pub intensity: IntensityFormat,
     pub omega: OmegaEval,
     pub curves: CurveEval,
@@ -261,6 +266,7 @@ impl RenderSettings {
             extent,
             selection: Selection::default(),
             label_objects: false,
+            statistics: false,
             intensity: IntensityFormat::default(),
             omega: OmegaEval::default(),
             curves: CurveEval::default(),

@@ -276,7 +276,7 @@ impl Live {
         // SAFETY: the window outlives the surface: `Live` drops every user
         // of the surface, then the surface, before the window.
         let surface = unsafe { Surface::new(&instance, display, handle) }?;
-        let device = Device::presenting(instance, args.device.as_deref(), &surface)?;
+        let device = Device::presenting(instance, args.device.as_deref(), &surface, Default::default())?;
         // The surface is not named: it belongs to the loader's window-system
         // layer, and lavapipe crashes when asked to name it.
         log::info!("device: {} ({})", device.name, device.driver);
