@@ -9,7 +9,8 @@ use serde_json::{json, Value};
 
 use crate::camera::{Camera, Orbit};
 use crate::framing::{ProjectionKind, ViewSpec};
-use crate::gpu::{Device, Instance, ValidationLog};
+use crate::gpu::capture::Capturer;
+use crate::gpu::{Device, Instance, Profiling, ValidationLog};
 use crate::look::Resolved;
 use crate::render::renderer::GBufferReadback;
 use crate::render::settings::Selection;
@@ -18,9 +19,11 @@ use crate::scene::segment::{self, Mode};
 use crate::scene::{default_scene::default_scene, gltf, Scene};
 use crate::style::Style;
 use crate::timing::FrameSeries;
+use crate::trace;
 
 /// Loads a glTF file, or the built-in assembly when `path` is `None`.
 pub fn load_scene(path: Option<&Path>) -> Result<Scene> {
+    let _span = trace::span("load scene");
     match path {
         None => Ok(default_scene()),
         Some(p) => Ok(gltf::load(p)?),
@@ -32,7 +35,10 @@ pub fn load_scene(path: Option<&Path>) -> Result<Scene> {
 pub fn load_scene_segmented(path: Option<&Path>, segment: Option<Mode>) -> Result<Scene> {
     let scene = load_scene(path)?;
     Ok(match segment {
-        Some(mode) => segment::segment_scene(&scene, mode),
+        Some(mode) => {
+            let _span = trace::span("segment");
+            segment::segment_scene(&scene, mode)
+        }
         None => scene,
     })
 }
@@ -73,6 +79,8 @@ pub struct RenderJob {
     pub samples: Option<u32>,
     /// `--transparent`: the style's background made transparent.
     pub transparent: bool,
+    /// `--capture`: a RenderDoc capture of the last frame, written here.
+    pub capture: Option<PathBuf>,
 }
 
 impl Default for RenderJob {
@@ -97,6 +105,7 @@ impl Default for RenderJob {
             segment: None,
             samples: None,
             transparent: false,
+            capture: None,
         }
     }
 }
@@ -139,6 +148,7 @@ pub struct RenderReport {
 }
 
 pub fn load_style(path: Option<&Path>) -> Result<Style> {
+    let _span = trace::span("load style");
     match path {
         None => Ok(Style::default()),
         Some(p) => Ok(Style::load(p)?),
@@ -181,7 +191,10 @@ pub fn render_scene(scene: Scene, mut style: Style, job: &RenderJob) -> Result<R
     if job.transparent {
         style.look.display.transparent = true;
     }
-    let resolved = style.resolve(&scene)?;
+    let resolved = {
+        let _span = trace::span("resolve style");
+        style.resolve(&scene)?
+    };
     for (k, &id) in job.selection.ids.iter().enumerate() {
         if id == 0 || id as usize > scene.objects.len() {
             anyhow::bail!(
@@ -190,14 +203,22 @@ pub fn render_scene(scene: Scene, mut style: Style, job: &RenderJob) -> Result<R
             );
         }
     }
+    // RenderDoc hooks the instance, so it is loaded first.
+    let mut capture = job.capture.as_deref().map(FrameCapture::new).transpose()?;
+    let device_span = trace::span("instance and device");
     let instance = Instance::new(job.validate)?;
     let validation = job.validate.then(|| instance.log.clone());
-    let device = Device::new(instance, job.device.as_deref())?;
+    let profiling = Profiling {
+        statistics: job.settings.statistics,
+        calibrated_timestamps: trace::enabled(),
+    };
+    let device = Device::profiled(instance, job.device.as_deref(), profiling)?;
+    drop(device_span);
     log::info!("device: {} ({})", device.name, device.driver);
     let camera = initial_camera(&scene, &style, job);
     let settings = RenderSettings {
         selection: job.selection.clone(),
-        label_objects: job.validate,
+        label_objects: job.validate || capture.is_some(),
         keep_factor: job.read_enhance,
         samples: job
             .samples
@@ -216,7 +237,15 @@ pub fn render_scene(scene: Scene, mut style: Style, job: &RenderJob) -> Result<R
             gbuffer: job.read_gbuffer && final_frame,
             enhance: job.read_enhance && final_frame,
         };
+        let _frame = trace::span_with(|| ("frame".into(), Some(json!({ "of_job": k }))));
+        let capturing = match &mut capture {
+            Some(c) if final_frame => Some(c.start()),
+            _ => None,
+        };
         let out = renderer.render(&scene, &camera, req).context("rendering a frame")?;
+        if let (Some(()), Some(c)) = (capturing, &mut capture) {
+            c.finish(&format!("projtex render: {}, frame {k}", scene.name))?;
+        }
         series.push(out, k >= job.warmup);
     }
     let (passes, gpu_frame_ms, record_ms, frame_ms, last) = series.finish();
@@ -246,6 +275,90 @@ pub fn render_scene(scene: Scene, mut style: Style, job: &RenderJob) -> Result<R
         driver,
         validation,
     })
+}
+
+/// A RenderDoc capture headed for a file: RenderDoc writes it beside the
+/// file under a hidden name, and it is renamed into place when complete,
+/// so an existing capture is replaced only by a whole one.
+pub struct FrameCapture {
+    capturer: Capturer,
+    /// Where captures go; `None` leaves them where RenderDoc was told
+    /// (`renderdoccmd capture -c PREFIX`).
+    path: Option<PathBuf>,
+    template: PathBuf,
+    /// Captures written so far: the second and later get `-2`, `-3`, …
+    written: u32,
+}
+
+impl FrameCapture {
+    /// Loads RenderDoc, to write captures to `path`; call it before the
+    /// instance is created.
+    pub fn new(path: &Path) -> Result<Self> {
+        let target = crate::output::write_target(path).with_context(|| format!("--capture {}", path.display()))?;
+        let dir = target
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        let name = target
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let template = dir.join(format!(".{name}.capture-{}", std::process::id()));
+        Ok(Self {
+            capturer: Capturer::load().with_context(|| format!("--capture {}", path.display()))?,
+            path: Some(path.to_owned()),
+            template,
+            written: 0,
+        })
+    }
+
+    /// The RenderDoc that `renderdoccmd capture` loaded, writing where it
+    /// was told; `None` outside it.
+    pub fn preloaded() -> Option<Self> {
+        Some(Self {
+            capturer: Capturer::preloaded()?,
+            path: None,
+            template: PathBuf::new(),
+            written: 0,
+        })
+    }
+
+    /// Starts capturing what is submitted from now on.
+    pub fn start(&mut self) {
+        let _span = trace::span("capture start");
+        let template = self.path.as_ref().map(|_| self.template.as_path());
+        self.capturer.start(template);
+    }
+
+    /// Ends the capture and moves it into place; returns where it is.
+    pub fn finish(&mut self, title: &str) -> Result<PathBuf> {
+        let _span = trace::span("capture end");
+        let written = self.capturer.end(title)?;
+        let Some(path) = &self.path else {
+            return Ok(written);
+        };
+        self.written += 1;
+        let path = match self.written {
+            1 => path.clone(),
+            n => numbered(path, n),
+        };
+        crate::output::rename_into_place(&written, &path)
+            .with_context(|| format!("moving the capture {} to {}", written.display(), path.display()))?;
+        Ok(path)
+    }
+}
+
+/// `frame.rdc` → `frame-2.rdc`.
+fn numbered(path: &Path, n: u32) -> PathBuf {
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let name = match path.extension() {
+        Some(e) => format!("{stem}-{n}.{}", e.to_string_lossy()),
+        None => format!("{stem}-{n}"),
+    };
+    path.with_file_name(name)
 }
 
 impl RenderReport {

@@ -5,8 +5,8 @@
 //! (tests aside):
 //!
 //! 1. Foundations, which use nothing of the crate: `math`, `shading`,
-//!    `color_ramp`, `confine`, `shaders` (the compiled SPIR-V) and `gpu`
-//!    (the Vulkan layer, which knows no pass).
+//!    `color_ramp`, `confine`, `shaders` (the compiled SPIR-V), `trace`
+//!    (timeline spans) and `gpu` (the Vulkan layer, which knows no pass).
 //! 2. Data on those: `camera` (math), `scene` (math, confine), `output`
 //!    and `image_file` (confine).
 //! 3. `transfer` (color_ramp, image_file), `projected_texture`
@@ -33,6 +33,7 @@ pub mod gpu;
 pub mod math;
 pub mod shaders;
 pub mod shading;
+pub mod trace;
 
 pub mod camera;
 pub mod image_file;

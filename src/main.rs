@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 
 use projtex::app::{self, RenderJob};
@@ -41,7 +41,7 @@ enum BenchCommand {
     /// Error against the f64 reference against GPU time, per way of evaluating the gradient.
     Accuracy(projtex::bench::accuracy::Args),
     /// Push constants against indirect multi-draws, from 10 to 100,000 objects: where `auto` switches.
-    Draws(projtex::bench::draws::Args),
+    Draws(Traced<projtex::bench::draws::Args>),
     /// Error against GPU time for ways of computing the enhancement pass.
     Enhance(projtex::bench::enhance::Args),
     /// Oriented-box volume against the exact minimum, and time per 100,000 vertices.
@@ -51,7 +51,7 @@ enum BenchCommand {
     /// Frames per second of every shading model on the paper's datasets (its Table 2).
     Shading(projtex::bench::shading::Args),
     /// CPU and GPU cost per object, for four ways of getting per-object parameters to the shaders.
-    Overhead(projtex::bench::overhead::Args),
+    Overhead(Traced<projtex::bench::overhead::Args>),
     /// Segments made by `--segment` on the shared models, time per million triangles, engine parts recovered.
     Segment(projtex::bench::segment::Args),
     /// Shader modules and SPIR-V bytes per program, against the build's limits, and the binary's size.
@@ -167,8 +167,23 @@ struct RenderArgs {
     /// final frame; its screenshots and styles go beside --out.
     #[arg(long)]
     script: Option<PathBuf>,
+    /// Write a RenderDoc capture of the frame (the last one with
+    /// --frames) to this file. Needs RenderDoc's library (librenderdoc.so).
+    #[arg(long, value_name = "FILE.rdc", conflicts_with = "script")]
+    capture: Option<PathBuf>,
+    #[command(flatten)]
+    trace: TraceArg,
     #[command(flatten)]
     scene: SceneArgs,
+}
+
+/// `--trace`, shared by the commands that can write a timeline.
+#[derive(clap::Args, Clone)]
+struct TraceArg {
+    /// Write a timeline of CPU spans and GPU passes to this file, in the
+    /// Chrome trace-event format (Perfetto UI and chrome://tracing open it).
+    #[arg(long, value_name = "FILE.json")]
+    trace: Option<PathBuf>,
 }
 
 #[derive(clap::Args)]
@@ -201,6 +216,13 @@ struct ViewArgs {
     samples: Option<u32>,
     #[command(flatten)]
     view: ViewFlags,
+    /// F12 (or the panel's Capture button) writes a RenderDoc capture of
+    /// the next frame, a full scene frame, to this file (then FILE-2.rdc,
+    /// …). Under `renderdoccmd capture`, F12 works without it.
+    #[arg(long, value_name = "FILE.rdc")]
+    capture: Option<PathBuf>,
+    #[command(flatten)]
+    trace: TraceArg,
     #[command(flatten)]
     scene: SceneArgs,
 }
@@ -215,22 +237,54 @@ struct InfoArgs {
 
 fn run() -> Result<ExitCode> {
     match Cli::parse().command {
-        Command::Render(a) => render(&a),
+        Command::Render(a) => traced(&a.trace, "projtex render", || render(&a)),
         Command::Bench { which } => bench(which),
-        Command::View(a) => view(a),
+        Command::View(a) => traced(&a.trace.clone(), "projtex view", || view(a)),
         Command::Info(a) => info(&a),
     }
+}
+
+/// A bench's own arguments and `--trace`.
+#[derive(clap::Args)]
+struct Traced<A: clap::Args> {
+    #[command(flatten)]
+    bench: A,
+    #[command(flatten)]
+    trace: TraceArg,
+}
+
+/// Runs `f` recording a timeline when `--trace` asks for one, and writes
+/// it (also when `f` fails: what led up to a failure is worth seeing).
+fn traced(arg: &TraceArg, process: &str, f: impl FnOnce() -> Result<ExitCode>) -> Result<ExitCode> {
+    let Some(path) = &arg.trace else {
+        return f();
+    };
+    // Refused before the work, not after it.
+    projtex::output::write_target(path).with_context(|| format!("--trace {}", path.display()))?;
+    projtex::trace::start(process);
+    let result = f();
+    if let Some(r) = projtex::trace::finish() {
+        projtex::output::write_atomic(path, &r.to_json()).with_context(|| format!("writing {}", path.display()))?;
+        eprintln!("wrote {} ({} spans)", path.display(), r.events.len());
+    }
+    result
 }
 
 fn bench(which: BenchCommand) -> Result<ExitCode> {
     match which {
         BenchCommand::Accuracy(a) => projtex::bench::accuracy::run(&a)?,
-        BenchCommand::Draws(a) => projtex::bench::draws::run(&a)?,
+        BenchCommand::Draws(a) => traced(&a.trace.clone(), "projtex bench draws", || {
+            projtex::bench::draws::run(&a.bench).map(|()| ExitCode::SUCCESS)
+        })
+        .map(drop)?,
         BenchCommand::Enhance(a) => projtex::bench::enhance::run(&a)?,
         BenchCommand::Obb(a) => projtex::bench::obb::run(&a)?,
         BenchCommand::Defaults(a) => projtex::bench::defaults::run(&a)?,
         BenchCommand::Shading(a) => projtex::bench::shading::run(&a)?,
-        BenchCommand::Overhead(a) => projtex::bench::overhead::run(&a)?,
+        BenchCommand::Overhead(a) => traced(&a.trace.clone(), "projtex bench overhead", || {
+            projtex::bench::overhead::run(&a.bench).map(|()| ExitCode::SUCCESS)
+        })
+        .map(drop)?,
         BenchCommand::Shaders(a) => projtex::bench::shaders::run(&a)?,
         BenchCommand::Segment(a) => projtex::bench::segment::run(&a)?,
     }
@@ -249,6 +303,7 @@ fn view(a: ViewArgs) -> Result<ExitCode> {
         orbit: a.camera.or(a.view.view.map(|v| v.orbit())),
         projection: a.view.projection,
         samples: a.samples,
+        capture: a.capture,
     })
 }
 
@@ -324,7 +379,10 @@ fn render(a: &RenderArgs) -> Result<ExitCode> {
         let scale = projtex::legend::pixels_per_unit(&report.camera, report.image.height());
         projtex::legend::draw(&mut report.image, &report.resolved, unit, scale).map_err(anyhow::Error::msg)?;
     }
-    projtex::output::write_png(&a.out, &report.image)?;
+    {
+        let _png = projtex::trace::span("png encode and write");
+        projtex::output::write_png(&a.out, &report.image)?;
+    }
     if a.json {
         println!("{}", serde_json::to_string_pretty(&report.to_json(&a.out))?);
     } else {
@@ -391,6 +449,7 @@ fn render_job(a: &RenderArgs, script: Option<&projtex::script::Script>, extent: 
         segment: a.scene.segment,
         samples: a.samples,
         transparent: a.transparent,
+        capture: a.capture.clone(),
         ..RenderJob::default()
     }
 }

@@ -98,6 +98,15 @@ pub enum WritePngError {
     },
 }
 
+/// Moves `written`, a finished file in the folder of `path`'s target
+/// (see [`write_target`]), into its place: one rename, so a reader sees
+/// the old file or the new one, and nothing that is not a regular file is
+/// replaced.
+pub fn rename_into_place(written: &Path, path: &Path) -> std::io::Result<()> {
+    let target = write_target(path)?;
+    std::fs::rename(written, target)
+}
+
 /// Encodes an RGBA image as PNG (8-bit, sRGB-encoded values) and writes it
 /// atomically.
 pub fn write_png(path: &Path, img: &image::RgbaImage) -> Result<(), WritePngError> {

@@ -114,7 +114,8 @@ fn measure(device: &std::sync::Arc<Device>, scene: &Scene, args: &Args) -> Resul
     let bar = progress(rounds.into(), "[{bar:30}] {pos}/{len} {msg} ({elapsed})", label);
     for round in 0..rounds {
         bar.set_position(round.into());
-        for ((s, r), t) in subjects.iter_mut().zip(&mut samples) {
+        for (((s, r), t), way) in subjects.iter_mut().zip(&mut samples).zip(WAYS) {
+            let _span = crate::trace::span_with(|| (format!("{way}, {} objects", s.objects.len()).into(), None));
             let out = r.render(s, &camera, FrameRequest::default())?;
             if round < 2 {
                 continue;
@@ -174,7 +175,7 @@ pub fn crossover(rows: &[Row], generated: &[String]) -> Option<usize> {
 
 pub fn run(args: &Args) -> Result<()> {
     let instance = Instance::new(false)?;
-    let device = Device::new(instance, args.common.device.as_deref())?;
+    let device = Device::profiled(instance, args.common.device.as_deref(), super::traced_device())?;
     if !device.indirect_draws() {
         anyhow::bail!(
             "{}: no indirect draws (ObjectFeed::Indirect): nothing to compare",

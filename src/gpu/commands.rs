@@ -61,6 +61,12 @@ impl CommandContext {
 
     /// Ends recording, submits, and waits until the GPU is done.
     pub fn submit_and_wait(&self) -> Result<(), GpuError> {
+        self.submit()?;
+        self.wait()
+    }
+
+    /// Ends recording and submits, signalling the context's fence.
+    pub fn submit(&self) -> Result<(), GpuError> {
         let cmds = [self.cmd];
         let submit = [vk::SubmitInfo::default().command_buffers(&cmds)];
         // SAFETY: `cmd` is recording and owned by `pool`; the fence is
@@ -73,7 +79,15 @@ impl CommandContext {
             self.device
                 .raw
                 .queue_submit(self.device.queue, &submit, self.fence.raw)
-                .call("vkQueueSubmit")?;
+                .call("vkQueueSubmit")
+        }
+    }
+
+    /// Waits for what `submit` submitted, and resets the fence for the next.
+    pub fn wait(&self) -> Result<(), GpuError> {
+        // SAFETY: the fence belongs to this device and was signalled, or
+        // will be, by the submission before.
+        unsafe {
             self.device
                 .raw
                 .wait_for_fences(&[self.fence.raw], true, u64::MAX)

@@ -4,6 +4,7 @@
 
 pub mod barrier;
 pub mod buffer;
+pub mod capture;
 pub mod commands;
 pub mod device;
 pub mod error;

@@ -412,7 +412,13 @@ impl FrameSlot {
     /// Milliseconds between this slot's timestamps, from its last frame
     /// (call after [`FrameSlot::wait`]).
     pub fn elapsed_ms(&self, device: &Device) -> Option<f64> {
-        let (pool, period) = (self.timestamps.as_ref()?, device.timestamp_period_ns?);
+        let t = self.ticks(device)?;
+        Some(t[1].saturating_sub(t[0]) as f64 * device.timestamp_period_ns? * 1e-6)
+    }
+
+    /// This slot's two timestamps from its last frame, in ticks.
+    pub fn ticks(&self, device: &Device) -> Option<[u64; 2]> {
+        let pool = self.timestamps.as_ref()?;
         if !self.timed {
             return None;
         }
@@ -424,7 +430,7 @@ impl FrameSlot {
                 .get_query_pool_results(pool.raw, 0, &mut t, vk::QueryResultFlags::TYPE_64)
         }
         .ok()?;
-        Some(t[1].saturating_sub(t[0]) as f64 * period * 1e-6)
+        Some(t)
     }
 }
 

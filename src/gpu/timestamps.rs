@@ -5,6 +5,7 @@ use std::sync::Arc;
 
 use ash::vk;
 
+use super::device::Calibration;
 use super::handles::QueryPool;
 use super::{Device, GpuError, VkResultExt};
 
@@ -12,6 +13,29 @@ use super::{Device, GpuError, VkResultExt};
 struct Span {
     name: &'static str,
     parent: Option<usize>,
+}
+
+/// One span's two timestamps as the device wrote them, in ticks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SpanTicks {
+    pub name: &'static str,
+    /// Whether it is a dispatch inside the pass before it.
+    pub dispatch: bool,
+    pub begin: u64,
+    pub end: u64,
+}
+
+/// Maps device ticks to CLOCK_MONOTONIC ns through a calibration: the
+/// distance from the calibrated tick is taken modulo the queue's valid
+/// bits, as a signed number, so a counter that wrapped between the two
+/// readings still maps to the right side.
+pub fn host_ns(ticks: u64, calibration: &Calibration, period_ns: f64, valid_bits: u32) -> u64 {
+    let bits = valid_bits.clamp(1, 64);
+    let delta = ticks.wrapping_sub(calibration.device_ticks);
+    // Sign-extend a `bits`-wide difference.
+    let shift = 64 - bits;
+    let signed = ((delta << shift) as i64) >> shift;
+    (calibration.host_ns as i128 + (signed as f64 * period_ns).round() as i128).max(0) as u64
 }
 
 /// A pass's GPU time and those of the dispatches timed inside it.
@@ -32,12 +56,15 @@ pub struct PassTimer {
     /// The pass being recorded, which new dispatch spans belong to.
     open: Cell<Option<usize>>,
     capacity: u32,
+    /// Whether dispatches get debug labels of their own (passes always do).
+    labels: bool,
     device: Arc<Device>,
 }
 
 impl PassTimer {
-    /// A timer for at most `max_spans` passes and dispatches per frame.
-    pub fn new(device: &Arc<Device>, max_spans: u32) -> Result<Self, GpuError> {
+    /// A timer for at most `max_spans` passes and dispatches per frame;
+    /// `labels` also labels each dispatch.
+    pub fn new(device: &Arc<Device>, max_spans: u32, labels: bool) -> Result<Self, GpuError> {
         let capacity = max_spans * 2;
         let pool = match device.timestamp_period_ns {
             Some(_) => {
@@ -55,6 +82,7 @@ impl PassTimer {
             spans: RefCell::new(Vec::new()),
             open: Cell::new(None),
             capacity,
+            labels,
             device: device.clone(),
         })
     }
@@ -91,10 +119,16 @@ impl PassTimer {
         let Some(parent) = self.open.get() else {
             return record();
         };
+        if self.labels {
+            self.device.begin_label(cmd, name);
+        }
         let k = self.push(name, Some(parent));
         self.write(cmd, vk::PipelineStageFlags::TOP_OF_PIPE, 2 * k);
         let result = record();
         self.write(cmd, vk::PipelineStageFlags::BOTTOM_OF_PIPE, 2 * k + 1);
+        if self.labels {
+            self.device.end_label(cmd);
+        }
         result
     }
 
@@ -152,9 +186,40 @@ impl PassTimer {
         Ok(passes)
     }
 
+    /// The raw timestamps of the frame just waited for, in recording
+    /// order; empty where the queue has none.
+    pub fn read_ticks(&self) -> Result<Vec<SpanTicks>, GpuError> {
+        let spans = self.spans.borrow();
+        let data = match &self.pool {
+            Some(_) => self.results(spans.len())?,
+            None => return Ok(Vec::new()),
+        };
+        Ok(spans
+            .iter()
+            .zip(data.chunks_exact(2))
+            .map(|(s, t)| SpanTicks {
+                name: s.name,
+                dispatch: s.parent.is_some(),
+                begin: t[0],
+                end: t[1],
+            })
+            .collect())
+    }
+
     fn span_ms(&self, n: usize) -> Result<Vec<Option<f64>>, GpuError> {
-        let Some(p) = &self.pool else {
+        if self.pool.is_none() {
             return Ok(vec![None; n]);
+        }
+        let data = self.results(n)?;
+        Ok((0..n)
+            .map(|k| Some(data[2 * k + 1].saturating_sub(data[2 * k]) as f64 * self.period_ns * 1e-6))
+            .collect())
+    }
+
+    /// Two timestamps for each of the first `n` spans.
+    fn results(&self, n: usize) -> Result<Vec<u64>, GpuError> {
+        let Some(p) = &self.pool else {
+            return Ok(Vec::new());
         };
         if n == 0 {
             return Ok(Vec::new());
@@ -170,8 +235,47 @@ impl PassTimer {
             )
         }
         .call("vkGetQueryPoolResults")?;
-        Ok((0..n)
-            .map(|k| Some(data[2 * k + 1].saturating_sub(data[2 * k]) as f64 * self.period_ns * 1e-6))
-            .collect())
+        Ok(data)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cal(device_ticks: u64, host_ns: u64) -> Calibration {
+        Calibration {
+            device_ticks,
+            host_ns,
+            max_deviation_ns: 1,
+        }
+    }
+
+    #[test]
+    fn ticks_map_through_the_calibration_on_both_sides() {
+        let c = cal(1_000, 5_000_000);
+        assert_eq!(host_ns(1_000, &c, 1.0, 64), 5_000_000);
+        assert_eq!(host_ns(1_500, &c, 1.0, 64), 5_000_500);
+        assert_eq!(host_ns(500, &c, 1.0, 64), 4_999_500);
+        // 52.08 ns ticks (a 19.2 MHz counter).
+        assert_eq!(host_ns(1_100, &c, 52.08, 64), 5_005_208);
+    }
+
+    #[test]
+    fn a_counter_that_wrapped_maps_forward() {
+        // 36 valid bits: the counter wrapped between calibration and use.
+        let top = (1u64 << 36) - 10;
+        let c = cal(top, 1_000_000);
+        assert_eq!(host_ns(5, &c, 1.0, 36), 1_000_015);
+        assert_eq!(host_ns(top - 5, &c, 1.0, 36), 999_995);
+    }
+
+    #[test]
+    fn identity_on_a_monotonic_device_clock() {
+        // lavapipe: DEVICE is CLOCK_MONOTONIC in ns.
+        let c = cal(123_456_789_000, 123_456_789_000);
+        for t in [123_456_000_000u64, 123_456_789_000, 123_999_999_999] {
+            assert_eq!(host_ns(t, &c, 1.0, 64), t);
+        }
     }
 }

@@ -193,7 +193,7 @@ impl Session {
         };
         let settings = RenderSettings {
             selection: selection.to_display(),
-            label_objects: validation.is_some(),
+            label_objects: validation.is_some() || s.label_objects,
             ..s.clone()
         };
         let renderer = Renderer::new(&device, &scene, &resolved, &style.look, settings.clone())

@@ -14,12 +14,14 @@ use crate::gpu::timestamps::PassTimer;
 use crate::gpu::{Buffer, BufferDesc, Device, GpuError, Image};
 use crate::look::{DisplaySettings, FeatureSet, Look, Resolved};
 use crate::scene::Scene;
+use crate::trace;
 use crate::transfer::TransferFn;
 
 use super::contours::{contour_records, ContourBuffer};
 use super::display_pass::{DisplayPass, Enhancement};
 use super::enhance_fused::{FusedEnhancement, FusedForm};
 use super::enhance_pass::{DepthFrame, EnhancePass};
+use super::frame_trace;
 use super::gbuffer_pass::{draw_order, DrawList, GBufferFeatures, GBufferPass, Placeholders};
 use super::geometry::Geometry;
 use super::gpu_types::{
@@ -387,10 +389,11 @@ impl Renderer {
         look: &Look,
         settings: RenderSettings,
     ) -> Result<Self, GpuError> {
+        let _span = trace::span("renderer setup");
         let stride = check_extent(device, &settings)?;
         let ctx = CommandContext::new(device, "frame commands")?;
         // The three passes and up to four dispatches inside the enhancement.
-        let timer = PassTimer::new(device, 7)?;
+        let timer = PassTimer::new(device, 7, settings.label_objects)?;
         let origin = match settings.origin {
             Origin::SceneCentre => scene.centre,
             Origin::World => DVec3::ZERO,
@@ -401,7 +404,10 @@ impl Renderer {
         models_in_use.dedup();
         let order = draw_order(&models);
         let vertex_normals = look.edges.enabled || models_in_use.iter().any(|m| *m != ShadingModel::Gradient);
-        let geometry = Geometry::upload(device, &ctx, scene, origin, vertex_normals)?;
+        let geometry = {
+            let _span = trace::span("geometry upload");
+            Geometry::upload(device, &ctx, scene, origin, vertex_normals)?
+        };
         let camera = Buffer::new(
             device,
             BufferDesc::new_upload(
@@ -418,6 +424,7 @@ impl Renderer {
         let visible: Vec<bool> = resolved.features.iter().map(|f| f.visible).collect();
         let feed = object_feed(device, scene, &settings, &pushes, &models, &order, &visible)?;
         let placeholders = Placeholders::new(device, &ctx)?;
+        let pipelines = trace::span("pipelines");
         let gbuffer = GBufferPass::new(
             device,
             &targets,
@@ -448,6 +455,7 @@ impl Renderer {
             &settings.selection,
             max_id,
         )?;
+        drop(pipelines);
         let StyleResources {
             plan,
             transfer,
@@ -609,11 +617,25 @@ impl Renderer {
         if req.any() && self.readbacks.is_none() {
             self.readbacks = Some(Readbacks::new(&self.device, &self.frame_images())?);
         }
+        let frame = frame_trace::next_frame();
         let t0 = Instant::now();
-        let recorded = self.record(scene, camera, req);
+        let recorded = {
+            let _span = frame_trace::span("record", frame);
+            self.record(scene, camera, req)
+        };
         let record_ms = t0.elapsed().as_secs_f64() * 1e3;
         let t1 = Instant::now();
-        if let Err(e) = recorded.and_then(|()| self.ctx.submit_and_wait()) {
+        let submitted_ns = trace::enabled().then(trace::now_ns);
+        let done = recorded
+            .and_then(|()| {
+                let _span = frame_trace::span("submit", frame);
+                self.ctx.submit()
+            })
+            .and_then(|()| {
+                let _span = frame_trace::span("wait", frame);
+                self.ctx.wait()
+            });
+        if let Err(e) = done {
             // The images' remembered accesses describe commands that never
             // ran: the next frame must not start from them.
             for image in self.frame_written_images() {
@@ -622,6 +644,9 @@ impl Renderer {
             return Err(e);
         }
         let submit_wait_ms = t1.elapsed().as_secs_f64() * 1e3;
+        if let Some(at) = submitted_ns {
+            frame_trace::gpu_spans(&self.device, &self.timer, frame, at)?;
+        }
         let passes = self
             .timer
             .read_passes()?
@@ -637,7 +662,10 @@ impl Renderer {
             })
             .collect();
         let host = match &self.readbacks {
-            Some(rb) if req.any() => rb.read(&self.frame_images(), req)?,
+            Some(rb) if req.any() => {
+                let _span = frame_trace::span("read-back", frame);
+                rb.read(&self.frame_images(), req)?
+            }
             _ => HostFrame::default(),
         };
         Ok(FrameOutput {

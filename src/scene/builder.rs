@@ -120,7 +120,10 @@ impl SceneBuilder {
                 first_vertex,
                 vertex_count,
                 aabb: Aabb::from_points(&world),
-                obb: Obb::fit(&world),
+                obb: {
+                    let _span = crate::trace::span("obb");
+                    Obb::fit(&world)
+                },
             });
         }
         scene

@@ -21,6 +21,7 @@ use winit::keyboard::{Key as WKey, NamedKey};
 use winit::platform::modifier_supplement::KeyEventExtModifierSupplement;
 use winit::window::{Window, WindowId};
 
+mod capture;
 mod quit;
 mod trace;
 
@@ -30,12 +31,12 @@ use super::panel::{self, Action, PanelInfo, PanelState, PANEL_POINTS};
 use super::present::{Drawn, Presenter, SceneImage, UiFrame};
 use super::status::{FrameStats, Layout};
 use super::{winit_map, ViewArgs};
-use crate::app::{load_scene_segmented, RenderJob};
+use crate::app::{load_scene_segmented, FrameCapture, RenderJob};
 use crate::camera::Orbit;
 use crate::framing::ProjectionKind;
 use crate::gpu::barrier::Access;
 use crate::gpu::surface::Surface;
-use crate::gpu::{Device, Instance, ValidationLog};
+use crate::gpu::{Device, Instance, Profiling, ValidationLog};
 use crate::interact::{Event, SceneSettings, Session};
 use crate::look::ObjectStyle;
 use crate::render::FrameRequest;
@@ -203,6 +204,7 @@ struct Live {
     /// Whether the window has the keyboard focus (keys arrive only then).
     focused: bool,
     trace: bool,
+    capture: capture::WindowCapture,
     /// `--segment`, for files opened later.
     segment: Option<crate::scene::segment::Mode>,
     window_id: u64,
@@ -243,12 +245,14 @@ fn new_session(
     style: Style,
     extent: [u32; 2],
     view: (Option<Orbit>, Option<ProjectionKind>),
+    labels: bool,
 ) -> Result<Session> {
-    let job = RenderJob {
+    let mut job = RenderJob {
         orbit: view.0,
         projection: view.1,
         ..RenderJob::new([extent[0].max(1), extent[1].max(1)])
     };
+    job.settings.label_objects = labels;
     Session::with_device(device.clone(), validation, scene, style, &job)
 }
 
@@ -271,12 +275,22 @@ impl Live {
             RawWindowHandle::Xcb(h) => h.window.get() as u64,
             _ => 0,
         };
+        // RenderDoc hooks the instance, so it is loaded first.
+        let capture = match &args.capture {
+            Some(p) => Some(FrameCapture::new(p)?),
+            None => FrameCapture::preloaded(),
+        };
         let instance = Instance::with_surfaces(args.validate, display)?;
         let validation = args.validate.then(|| instance.log.clone());
         // SAFETY: the window outlives the surface: `Live` drops every user
         // of the surface, then the surface, before the window.
         let surface = unsafe { Surface::new(&instance, display, handle) }?;
-        let device = Device::presenting(instance, args.device.as_deref(), &surface, Default::default())?;
+        let profiling = Profiling {
+            statistics: false,
+            calibrated_timestamps: crate::trace::enabled(),
+        };
+        let device = Device::presenting(instance, args.device.as_deref(), &surface, profiling)?;
+        let labels = capture.is_some();
         // The surface is not named: it belongs to the loader's window-system
         // layer, and lavapipe crashes when asked to name it.
         log::info!("device: {} ({})", device.name, device.driver);
@@ -301,6 +315,7 @@ impl Live {
             style,
             extent,
             (args.orbit, args.projection),
+            labels,
         ) {
             Ok(s) => s,
             Err(e) => {
@@ -312,6 +327,7 @@ impl Live {
                     Style::default(),
                     extent,
                     (args.orbit, args.projection),
+                    labels,
                 )?
             }
         };
@@ -375,6 +391,7 @@ impl Live {
             autosave,
             focused: false,
             trace,
+            capture: capture::WindowCapture::new(capture),
             segment: args.segment,
             window_id,
             window,
@@ -453,6 +470,10 @@ impl Live {
                         let p = PathBuf::from(self.panel.save_path.trim());
                         self.save(&p);
                         self.window.request_redraw();
+                        return Ok(());
+                    }
+                    WKey::Named(NamedKey::F12) => {
+                        self.request_capture();
                         return Ok(());
                     }
                     // Tab shows and hides the panel; egui never sees it,
@@ -536,6 +557,7 @@ impl Live {
                 Style::default(),
                 extent,
                 (None, None),
+                self.capture.available(),
             )
         });
         match opened {
@@ -652,6 +674,8 @@ impl Live {
         if self.presenter.minimised() {
             return Ok(());
         }
+        let _frame = crate::trace::span("window frame");
+        self.begin_capture();
         let ppp = self.window.scale_factor() as f32;
         let raw = self.egui_state.take_egui_input(&self.window);
         let mut actions = Vec::new();
@@ -753,6 +777,7 @@ impl Live {
                 if has_image && self.output_last != Access::Nothing {
                     self.output_last = Access::TransferRead;
                 }
+                self.end_capture();
                 self.stats.cpu_ms = started.elapsed().as_secs_f64() * 1e3;
                 self.stats.presented(Instant::now(), ui_ms);
                 if self.trace {

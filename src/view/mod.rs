@@ -53,6 +53,8 @@ pub struct ViewArgs {
     /// `--samples`: what the idle window draws with (the style's, else
     /// `render`'s default, where `None`).
     pub samples: Option<u32>,
+    /// `--capture`: where F12 writes RenderDoc captures.
+    pub capture: Option<PathBuf>,
 }
 
 /// Opens the window and runs until it is closed. Exit codes: 0, 1 without

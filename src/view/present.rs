@@ -185,15 +185,28 @@ impl Presenter {
         if self.recreate || self.swapchain.is_none() {
             self.recreate_swapchain()?;
         }
-        let (index, ui_ms) = match self.acquire()? {
+        let acquired = {
+            let _span = crate::trace::span("acquire");
+            self.acquire()?
+        };
+        let (index, ui_ms) = match acquired {
             Ok(acquired) => acquired,
             Err(skipped) => return Ok(skipped),
         };
-        let ui_result = self.record(index, scene.as_ref(), &ui)?;
+        let ui_result = {
+            let _span = crate::trace::span("record ui");
+            self.record(index, scene.as_ref(), &ui)?
+        };
         // Submitted even when the UI failed to record, so that the acquire
         // semaphore is consumed; that failure is reported after.
-        self.submit(index)?;
-        self.present(index)?;
+        {
+            let _span = crate::trace::span("submit ui");
+            self.submit(index)?;
+        }
+        {
+            let _span = crate::trace::span("present");
+            self.present(index)?;
+        }
         ui_result?;
         Ok(Drawn::Presented { ui_ms })
     }
@@ -209,6 +222,9 @@ impl Presenter {
         // was retired before it.
         d.destroy_retired(self.serials[self.next]);
         let ui_ms = slot.elapsed_ms(d);
+        if crate::trace::enabled() {
+            trace_ui_span(d, slot)?;
+        }
         let Some(chain) = &self.swapchain else {
             // The surface itself has no area (some systems minimise so).
             return Ok(Err(Drawn::Minimised));
@@ -360,6 +376,18 @@ fn make_swapchain(
 /// Records the clear of the acquired image `target` to the background
 /// and, with a scene image, its blit into the image area, leaving the
 /// image in TRANSFER_DST for the panel's render pass.
+/// The slot's last ui pass on the trace's GPU track: its timestamps mapped
+/// through calibrated timestamps (it has no submission time to align to
+/// otherwise, so without them it is left out).
+fn trace_ui_span(d: &Device, slot: &FrameSlot) -> Result<()> {
+    let (Some(ticks), Some(period), Some(c)) = (slot.ticks(d), d.timestamp_period_ns, d.calibrate()?) else {
+        return Ok(());
+    };
+    let at = |t| crate::gpu::timestamps::host_ns(t, &c, period, d.timestamp_bits);
+    crate::trace::gpu_span("ui", at(ticks[0]), at(ticks[1]), None);
+    Ok(())
+}
+
 fn record_image_area(
     d: &Device,
     cmd: vk::CommandBuffer,

@@ -110,3 +110,41 @@ pub fn self_test_args(module: &str, name: &str) -> Vec<String> {
         .map(String::from)
         .to_vec()
 }
+
+/// Whether RenderDoc (its library and its Python module for the system
+/// Python) is installed. CI installs it, so there a missing RenderDoc is a
+/// failure; elsewhere the caller skips with the message printed here.
+pub fn renderdoc_installed() -> bool {
+    let module = Command::new("/usr/bin/python3")
+        .args(["-c", "import renderdoc"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    let library = Path::new("/usr/lib/librenderdoc.so").exists() || Path::new("/usr/lib64/librenderdoc.so").exists();
+    if module && library {
+        return true;
+    }
+    let what = "RenderDoc (Debian: renderdoccmd python3-renderdoc) is not installed";
+    if std::env::var_os("CI").is_some() {
+        panic!("{what}; CI needs it");
+    }
+    eprintln!("skipping: {what}");
+    false
+}
+
+/// A capture as `scripts/check-capture.py` reads it after replaying it:
+/// markers, draws, dispatches, API calls and named resources.
+pub fn read_capture(path: &Path) -> serde_json::Value {
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/check-capture.py");
+    let o = Command::new("/usr/bin/python3")
+        .arg(script)
+        .arg(path)
+        .output()
+        .expect("python3 runs");
+    assert!(
+        o.status.success(),
+        "{}: the capture does not replay: {}",
+        path.display(),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    serde_json::from_slice(&o.stdout).expect("the script prints JSON")
+}

@@ -10,6 +10,7 @@
 #[path = "../common/mod.rs"]
 mod common;
 
+mod capture;
 mod contours;
 mod depth_range;
 mod enhance_paths;

@@ -7,6 +7,8 @@ use std::time::Instant;
 
 use ash::vk;
 
+use crate::render::frame_trace;
+
 use super::workload::{INDEXED_INDIRECT_BYTES, INDIRECT_BYTES};
 use super::{Config, Strategy, Workload, RECORD_BYTES, STAGES, STORAGE_BINDINGS, UNIFORM_BINDINGS};
 use crate::gpu::barrier::Access;
@@ -134,7 +136,7 @@ impl OverheadBench {
             uniform_stride: RECORD_BYTES.div_ceil(align) * align,
             ctx: CommandContext::new(device, "overhead upload commands")?,
             frame_contexts: Vec::new(),
-            timer: PassTimer::new(device, 1)?,
+            timer: PassTimer::new(device, 1, false)?,
             variants,
             set_layouts,
             framebuffer,
@@ -160,7 +162,10 @@ impl OverheadBench {
                 self.frame_contexts.len() - 1
             }
         };
+        let frame = frame_trace::next_frame();
+        let _span = crate::trace::span_with(|| (config.name().into(), Some(serde_json::json!({ "frame": frame }))));
         let t0 = Instant::now();
+        let record_span = frame_trace::span("record", frame);
         let ctx = &self.frame_contexts[k].1;
         let cmd = ctx.cmd;
         ctx.begin()?;
@@ -185,9 +190,21 @@ impl OverheadBench {
             ctx.memory_barrier(Access::TransferWrite, Access::HostRead);
         }
         let record_ms = t0.elapsed().as_secs_f64() * 1e3;
+        drop(record_span);
         let t1 = Instant::now();
-        ctx.submit_and_wait()?;
+        let submitted_ns = crate::trace::enabled().then(crate::trace::now_ns);
+        {
+            let _span = frame_trace::span("submit", frame);
+            ctx.submit()?;
+        }
+        {
+            let _span = frame_trace::span("wait", frame);
+            ctx.wait()?;
+        }
         let submit_ms = t1.elapsed().as_secs_f64() * 1e3;
+        if let Some(at) = submitted_ns {
+            frame_trace::gpu_spans(&self.device, &self.timer, frame, at)?;
+        }
         let gpu_ms = self.timer.read()?.first().and_then(|(_, ms)| *ms);
         Ok(Sample {
             record_ms,

@@ -193,7 +193,7 @@ pub fn run(args: &Args) -> Result<()> {
         );
     }
     let instance = Instance::new(false)?;
-    let device = Device::new(instance, args.common.device.as_deref())?;
+    let device = Device::profiled(instance, args.common.device.as_deref(), super::traced_device())?;
     let device_name = format!("{} ({})", device.name, device.driver);
     let sweep_args = Sweep {
         extents: args.sizes.clone(),
