@@ -23,3 +23,4 @@ mod overhead_bench;
 mod projector_extremes;
 mod ramps_textures;
 mod stability_gpu;
+mod trace;

@@ -3,6 +3,10 @@
 //! (`projtex render` and a replayed session) at the same size and camera.
 //! Each test starts its own Xvfb; outside CI they skip without it.
 
+#[path = "../common/mod.rs"]
+mod common;
+
+mod capture;
 mod harness;
 mod quitting;
 mod resources;
