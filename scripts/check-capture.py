@@ -4,6 +4,9 @@ prints what a test checks, as one JSON object: the marker (label) tree's
 names, the draw and dispatch actions, the vkCmdPushConstants calls per
 pass, the indirect draws, and the named resources.
 
+With --events it prints RenderDoc's event list instead: one line per
+action, indented by marker depth, as the Event Browser shows it.
+
 Run it with the system Python (/usr/bin/python3), where Debian's
 python3-renderdoc installs the module.
 """
@@ -35,7 +38,13 @@ def walk(actions, sf, path, out):
         walk(a.children, sf, here, out)
 
 
-def main(path):
+def events(actions, sf, depth, lines):
+    for a in actions:
+        lines.append(f"{a.eventId:>5}  {'  ' * depth}{a.GetName(sf)}")
+        events(a.children, sf, depth + 1, lines)
+
+
+def main(path, event_list=False):
     rd.InitialiseReplay(rd.GlobalEnvironment(), [])
     cap = rd.OpenCaptureFile()
     result = cap.OpenFile(path, "", None)
@@ -47,6 +56,11 @@ def main(path):
     if result != rd.ResultCode.Succeeded:
         raise SystemExit(f"{path}: replay failed: {result}")
     sf = ctrl.GetStructuredFile()
+    if event_list:
+        lines = []
+        events(ctrl.GetRootActions(), sf, 0, lines)
+        print("\n".join(lines))
+        return
     out = {"markers": [], "draws": [], "dispatches": []}
     walk(ctrl.GetRootActions(), sf, [], out)
     # Replaying to the last event is what a user does on opening it.
@@ -63,4 +77,4 @@ def main(path):
 
 
 if __name__ == "__main__":
-    main(sys.argv[1])
+    main(sys.argv[1], "--events" in sys.argv[2:])

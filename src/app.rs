@@ -238,12 +238,12 @@ pub fn render_scene(scene: Scene, mut style: Style, job: &RenderJob) -> Result<R
             enhance: job.read_enhance && final_frame,
         };
         let _frame = trace::span_with(|| ("frame".into(), Some(json!({ "of_job": k }))));
-        let capturing = match &mut capture {
-            Some(c) if final_frame => Some(c.start()),
-            _ => None,
-        };
+        let capturing = capture.as_mut().filter(|_| final_frame);
+        if let Some(c) = capturing {
+            c.start();
+        }
         let out = renderer.render(&scene, &camera, req).context("rendering a frame")?;
-        if let (Some(()), Some(c)) = (capturing, &mut capture) {
+        if let Some(c) = capture.as_mut().filter(|_| final_frame) {
             c.finish(&format!("projtex render: {}, frame {k}", scene.name))?;
         }
         series.push(out, k >= job.warmup);

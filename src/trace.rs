@@ -324,6 +324,22 @@ mod tests {
     }
 
     #[test]
+    fn without_a_recording_spans_build_and_keep_nothing() {
+        // No unit test starts the process-wide recording.
+        assert!(!enabled());
+        let built = std::cell::Cell::new(false);
+        let s = span_with(|| {
+            built.set(true);
+            ("never".into(), None)
+        });
+        assert!(s.0.is_none());
+        drop(s);
+        gpu_span("never", 1, 2, None);
+        assert!(!built.get(), "a name was built while not recording");
+        assert!(finish().is_none());
+    }
+
+    #[test]
     fn clock_is_monotonic_nanoseconds() {
         let a = now_ns();
         let t = std::time::Instant::now();
