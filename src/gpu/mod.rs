@@ -15,6 +15,7 @@ pub mod lifetime;
 mod ownership_tests;
 pub mod pipeline;
 pub mod render_pass;
+pub mod statistics;
 pub mod surface;
 pub mod swapchain;
 pub mod timestamps;
