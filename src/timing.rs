@@ -1,6 +1,7 @@
 //! The medians of one render's frames: what `render`, a session's still
 //! and the benchmarks report as a frame's time.
 
+use crate::gpu::statistics::PipelineStatistics;
 use crate::render::{DispatchTiming, FrameOutput, PassTiming};
 
 /// Frames of one render: the last one's read-backs, and per-pass GPU times
@@ -14,6 +15,9 @@ pub struct FrameSeries {
     gpu: Vec<f64>,
     record: Vec<f64>,
     wall: Vec<f64>,
+    /// Per pass, of the last measured frame: the counts are the same in
+    /// every frame of one render, so no median is needed.
+    statistics: Vec<Option<PipelineStatistics>>,
     last: Option<FrameOutput>,
 }
 
@@ -35,19 +39,22 @@ impl FrameSeries {
             self.gpu.push(out.passes.iter().filter_map(|p| p.gpu_ms).sum());
             self.record.push(out.record_ms);
             self.wall.push(out.record_ms + out.submit_wait_ms);
+            self.statistics = out.passes.iter().map(|p| p.statistics).collect();
         }
         self.last = Some(out);
     }
 
-    /// (per-pass medians, GPU frame, record and wall medians in ms, the last frame).
+    /// (per-pass medians, with the last measured frame's statistics, GPU frame, record and wall medians in ms, the last frame).
     pub fn finish(self) -> (Vec<PassTiming>, f64, f64, f64, FrameOutput) {
         let passes = self
             .names
             .iter()
             .zip(&self.per_pass)
             .zip(&self.per_dispatch)
-            .map(|((&name, v), dispatches)| PassTiming {
+            .zip(&self.statistics)
+            .map(|(((&name, v), dispatches), &statistics)| PassTiming {
                 name,
+                statistics,
                 gpu_ms: (!v.is_empty()).then(|| median(v)),
                 dispatches: dispatches
                     .iter()

@@ -10,6 +10,7 @@ use ash::vk;
 use crate::camera::Camera;
 use crate::gpu::barrier::Access;
 use crate::gpu::commands::CommandContext;
+use crate::gpu::statistics::{measured, PassStatistics, PipelineStatistics};
 use crate::gpu::timestamps::PassTimer;
 use crate::gpu::{Buffer, BufferDesc, Device, GpuError, Image};
 use crate::look::{DisplaySettings, FeatureSet, Look, Resolved};
@@ -49,6 +50,8 @@ pub struct PassTiming {
     /// The pass's dispatches, each timed on its own, where it has several
     /// (the enhancement pass); empty otherwise.
     pub dispatches: Vec<DispatchTiming>,
+    /// Where the renderer counts them (`RenderSettings::statistics`).
+    pub statistics: Option<PipelineStatistics>,
 }
 
 /// One dispatch inside a pass.
@@ -73,6 +76,8 @@ pub struct FrameOutput {
 pub struct Renderer {
     ctx: CommandContext,
     timer: PassTimer,
+    /// Only with `RenderSettings::statistics`: without it no pool exists.
+    statistics: Option<PassStatistics>,
     geometry: Geometry,
     camera: Buffer,
     transfer: Option<TransferArray>,
@@ -391,6 +396,10 @@ impl Renderer {
         let ctx = CommandContext::new(device, "frame commands")?;
         // The three passes and up to four dispatches inside the enhancement.
         let timer = PassTimer::new(device, 7)?;
+        let statistics = settings
+            .statistics
+            .then(|| PassStatistics::new(device, 3))
+            .transpose()?;
         let origin = match settings.origin {
             Origin::SceneCentre => scene.centre,
             Origin::World => DVec3::ZERO,
@@ -460,6 +469,7 @@ impl Renderer {
         Ok(Self {
             ctx,
             timer,
+            statistics,
             geometry,
             camera,
             transfer,
@@ -489,6 +499,16 @@ impl Renderer {
 
     pub fn device(&self) -> &Arc<Device> {
         &self.device
+    }
+
+    /// Whether this renderer made a statistics query pool.
+    pub fn has_statistics_pool(&self) -> bool {
+        self.statistics.is_some()
+    }
+
+    /// Whether the G-buffer is multisampled (then it cannot be read back).
+    pub fn multisampled(&self) -> bool {
+        self.targets.multisampled()
     }
 
     pub fn pushes(&self) -> &[ObjectPush] {
@@ -622,11 +642,15 @@ impl Renderer {
             return Err(e);
         }
         let submit_wait_ms = t1.elapsed().as_secs_f64() * 1e3;
+        let counted = self.statistics.as_ref().map(|s| s.read()).transpose()?;
+        // Both record the same passes in the same order.
+        let counted_as = |name| counted.as_ref()?.iter().find(|(n, _)| *n == name).map(|c| c.1);
         let passes = self
             .timer
             .read_passes()?
             .into_iter()
             .map(|p| PassTiming {
+                statistics: counted_as(p.name),
                 name: p.name,
                 gpu_ms: p.ms,
                 dispatches: p
@@ -692,16 +716,25 @@ impl Renderer {
             feed: self.feed.as_ref(),
         };
         let (gbuffer, geometry, labels) = (&self.gbuffer, &self.geometry, self.settings.label_objects);
-        let timer = &self.timer;
+        let (timer, stats) = (&self.timer, self.statistics.as_ref());
         timer.reset(cmd);
-        timer.pass(cmd, "gbuffer", || gbuffer.record(cmd, targets, geometry, &list, labels))?;
+        if let Some(s) = stats {
+            s.reset(cmd);
+        }
+        // Each pass's statistics query spans what its timestamps time.
+        let pass = |name, record: &mut dyn FnMut() -> Result<(), GpuError>| {
+            timer.pass(cmd, name, || measured(stats, cmd, name, record))
+        };
+        pass("gbuffer", &mut || gbuffer.record(cmd, targets, geometry, &list, labels))?;
         if let Some(e) = &self.enhance {
-            timer.pass(cmd, "enhance", || e.record(ctx, timer, targets, depth));
+            pass("enhance", &mut || Ok(e.record(ctx, timer, targets, depth)))?;
         }
         let factor = self.enhance.as_ref().map(|e| &e.factor);
         // Fused, the display dispatch is the enhancement pass.
         let name = if self.fused.is_some() { "enhance" } else { "display" };
-        timer.pass(cmd, name, || self.display.record(ctx, timer, targets, factor, depth));
+        pass(name, &mut || {
+            Ok(self.display.record(ctx, timer, targets, factor, depth))
+        })?;
         Ok(())
     }
 }
