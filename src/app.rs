@@ -9,8 +9,9 @@ use serde_json::{json, Value};
 
 use crate::camera::{Camera, Orbit};
 use crate::framing::{ProjectionKind, ViewSpec};
-use crate::gpu::{Device, Instance, ValidationLog};
+use crate::gpu::{Device, Instance, Profiling, ValidationLog};
 use crate::look::Resolved;
+use crate::render::frame_statistics::FrameStatistics;
 use crate::render::renderer::GBufferReadback;
 use crate::render::settings::Selection;
 use crate::render::{FrameRequest, PassTiming, RenderSettings, Renderer};
@@ -126,8 +127,11 @@ pub struct RenderReport {
     pub vertex_normals: bool,
     /// Median over the measured frames of the summed pass GPU times.
     pub gpu_frame_ms: f64,
-    /// Per pass, the median GPU time over the frames rendered.
+    /// Per pass, the median GPU time over the frames rendered (and with
+    /// `--stats` the last measured frame's pipeline statistics).
     pub passes: Vec<PassTiming>,
+    /// What `--stats` derives from the passes' statistics.
+    pub statistics: Option<FrameStatistics>,
     pub record_ms: f64,
     pub frame_ms: f64,
     pub images: Vec<String>,
@@ -192,7 +196,7 @@ pub fn render_scene(scene: Scene, mut style: Style, job: &RenderJob) -> Result<R
     }
     let instance = Instance::new(job.validate)?;
     let validation = job.validate.then(|| instance.log.clone());
-    let device = Device::new(instance, job.device.as_deref())?;
+    let device = Device::profiled(instance, job.device.as_deref(), profiling(job))?;
     log::info!("device: {} ({})", device.name, device.driver);
     let camera = initial_camera(&scene, &style, job);
     let settings = RenderSettings {
@@ -210,16 +214,17 @@ pub fn render_scene(scene: Scene, mut style: Style, job: &RenderJob) -> Result<R
     let mut series = FrameSeries::default();
     let total_frames = job.frames.max(1) + job.warmup;
     for k in 0..total_frames {
-        let final_frame = k + 1 == total_frames;
-        let req = FrameRequest {
-            output: final_frame,
-            gbuffer: job.read_gbuffer && final_frame,
-            enhance: job.read_enhance && final_frame,
-        };
+        let req = frame_request(job, renderer.multisampled(), k + 1 == total_frames);
         let out = renderer.render(&scene, &camera, req).context("rendering a frame")?;
         series.push(out, k >= job.warmup);
     }
-    let (passes, gpu_frame_ms, record_ms, frame_ms, last) = series.finish();
+    let (passes, gpu_frame_ms, record_ms, frame_ms, mut last) = series.finish();
+    let ids = last.gbuffer.as_ref().map(|g| g.ids.as_slice());
+    let statistics = FrameStatistics::derive(&passes, ids, renderer.settings().extent, renderer.settings().samples);
+    if !job.read_gbuffer {
+        // Read back only to count covered pixels.
+        last.gbuffer = None;
+    }
     let images = renderer.image_names();
     let buffers = renderer.feature_buffer_names();
     let origin = renderer.origin();
@@ -237,6 +242,7 @@ pub fn render_scene(scene: Scene, mut style: Style, job: &RenderJob) -> Result<R
         origin,
         vertex_normals,
         passes,
+        statistics,
         gpu_frame_ms,
         record_ms,
         frame_ms,
@@ -246,6 +252,28 @@ pub fn render_scene(scene: Scene, mut style: Style, job: &RenderJob) -> Result<R
         driver,
         validation,
     })
+}
+
+/// The device features a job needs: pipeline statistics only for
+/// `--stats`, so that a render without it opens the device as before.
+pub fn profiling(job: &RenderJob) -> Profiling {
+    Profiling {
+        statistics: job.settings.statistics,
+        ..Profiling::default()
+    }
+}
+
+/// What frame `final_frame` reads back: the output on the final frame, what
+/// the job asks for, and with `--stats` the G-buffer (for its ids, to count
+/// covered pixels) where it is not multisampled. Earlier frames read
+/// nothing back.
+pub fn frame_request(job: &RenderJob, multisampled: bool, final_frame: bool) -> FrameRequest {
+    let counts_pixels = job.settings.statistics && !multisampled;
+    FrameRequest {
+        output: final_frame,
+        gbuffer: (job.read_gbuffer || counts_pixels) && final_frame,
+        enhance: job.read_enhance && final_frame,
+    }
 }
 
 impl RenderReport {
@@ -268,7 +296,7 @@ impl RenderReport {
     pub fn to_json(&self, out: &Path) -> Value {
         let s = &self.scene.stats;
         let (errors, warnings) = self.validation_counts();
-        json!({
+        let mut v = json!({
             "scene": self.scene.name,
             "output": out.display().to_string(),
             "width": self.image.width(),
@@ -297,13 +325,20 @@ impl RenderReport {
                 "errors": errors,
                 "warnings": warnings,
             },
-        })
+        });
+        if let Some(s) = &self.statistics {
+            v["statistics"] = s.to_json();
+        }
+        v
     }
 }
 
 /// A pass's GPU time, with its dispatches where it times them apart.
 fn pass_json(p: &PassTiming) -> Value {
     let mut v = json!({"name": p.name, "gpu_ms": p.gpu_ms});
+    if let Some(s) = &p.statistics {
+        v["statistics"] = serde_json::to_value(s).expect("plain numbers");
+    }
     if !p.dispatches.is_empty() {
         v["dispatches"] = p
             .dispatches
@@ -345,4 +380,32 @@ pub fn info_json(scene: &Scene) -> Value {
             },
         })).collect::<Vec<_>>(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Without `--stats` the device has no statistics feature and no frame
+    /// reads more back than the job asks for.
+    #[test]
+    fn statistics_cost_nothing_unless_asked_for() {
+        let mut job = RenderJob::new([8, 8]);
+        assert_eq!(profiling(&job), Profiling::default());
+        for multisampled in [false, true] {
+            for final_frame in [false, true] {
+                let req = frame_request(&job, multisampled, final_frame);
+                assert!(!req.gbuffer && !req.enhance, "{req:?}");
+                assert_eq!(req.output, final_frame);
+            }
+        }
+        job.settings.statistics = true;
+        assert!(profiling(&job).statistics);
+        assert!(frame_request(&job, false, true).gbuffer);
+        assert!(!frame_request(&job, false, false).gbuffer);
+        assert!(
+            !frame_request(&job, true, true).gbuffer,
+            "a multisampled G-buffer cannot be read back"
+        );
+    }
 }

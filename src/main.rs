@@ -122,6 +122,11 @@ struct RenderArgs {
     /// Print GPU time per pass.
     #[arg(long)]
     timings: bool,
+    /// Count pipeline statistics per pass (vertices, primitives, shader
+    /// invocations) and derive overdraw and enhancement invocations per
+    /// pixel; shown by --timings and --json. Without it no query exists.
+    #[arg(long)]
+    stats: bool,
     /// Print one JSON object with counts, passes and validation on stdout.
     #[arg(long)]
     json: bool,
@@ -304,6 +309,9 @@ fn render(a: &RenderArgs) -> Result<ExitCode> {
         Some(p) => Some(projtex::script::Script::load(p)?),
         None => None,
     };
+    if a.stats && script.is_some() {
+        anyhow::bail!("--stats counts plain renders; it cannot be combined with --script");
+    }
     let [width, height] = extent(a, script.as_ref())?;
     let job = render_job(a, script.as_ref(), [width, height]);
     let mut report = match &script {
@@ -366,6 +374,7 @@ fn render_job(a: &RenderArgs, script: Option<&projtex::script::Script>, extent: 
     if let Some(f) = a.objects_via {
         settings.objects = f;
     }
+    settings.statistics = a.stats;
     if a.analytic_curves {
         settings.curves = projtex::render::settings::CurveEval::Analytic;
     }
@@ -407,6 +416,9 @@ fn print_timings(report: &app::RenderReport) {
     }
     eprintln!("{:<10} {:>10.3}", "record", report.record_ms);
     eprintln!("{:<10} {:>10.3}", "frame", report.frame_ms);
+    if let Some(s) = &report.statistics {
+        eprint!("{}", s.table(&report.passes));
+    }
 }
 
 fn parse_samples(s: &str) -> Result<u32, String> {

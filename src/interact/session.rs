@@ -745,6 +745,7 @@ impl Session {
             origin,
             vertex_normals,
             passes,
+            statistics: None,
             gpu_frame_ms,
             record_ms,
             frame_ms,

@@ -6,6 +6,7 @@ pub mod contours;
 pub mod display_pass;
 pub mod enhance_fused;
 pub mod enhance_pass;
+pub mod frame_statistics;
 pub mod gbuffer_pass;
 pub mod geometry;
 pub mod gpu_types;
