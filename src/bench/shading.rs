@@ -14,8 +14,10 @@ use super::measure::{interleaved, Subject};
 use super::report::{BenchReport, Csv, Text};
 use crate::app::load_scene;
 use crate::framing::default_view;
-use crate::gpu::{Device, Instance};
+use crate::gpu::{Device, Instance, Profiling};
+use crate::render::frame_statistics::FrameStatistics;
 use crate::render::settings::ObjectFeed;
+use crate::render::FrameRequest;
 use crate::render::{RenderSettings, Renderer};
 use crate::scene::Scene;
 use crate::shading::ShadingModel;
@@ -35,6 +37,12 @@ pub struct Args {
     /// Leave out the shared real models (for a quick run).
     #[arg(long)]
     pub generated_only: bool,
+    /// Also count pipeline statistics: the G-buffer's fragment-shader
+    /// invocations and overdraw per configuration, so that a frame's cost
+    /// can be split into what each draw and each fragment costs. The
+    /// queries run in the timed frames too.
+    #[arg(long)]
+    pub stats: bool,
 }
 
 /// One configuration of one dataset: a line of the table, the CSV and the
@@ -52,6 +60,13 @@ pub struct Row {
     pub wall_fps: f64,
     pub gbuffer_gpu_ms: f64,
     pub enhance_gpu_ms: f64,
+    /// With `--stats` only (the columns are left out otherwise): the
+    /// G-buffer pass's fragment-shader invocations, and those ÷ covered
+    /// pixels.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gbuffer_fs_invocations: Option<u64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub overdraw: Option<f64>,
 }
 
 /// Gradient FPS over Phong FPS for one dataset and enhancement setting.
@@ -114,7 +129,11 @@ fn datasets(args: &Args) -> Result<Vec<Scene>> {
 pub fn run(args: &Args) -> Result<()> {
     let extent = [args.width, args.height];
     let instance = Instance::new(false)?;
-    let device = Device::new(instance, args.common.device.as_deref())?;
+    let profiling = Profiling {
+        statistics: args.stats,
+        ..Profiling::default()
+    };
+    let device = Device::profiled(instance, args.common.device.as_deref(), profiling)?;
     let device_name = format!("{} ({})", device.name, device.driver);
     let mut rows = Vec::new();
     let sets = datasets(args)?;
@@ -161,6 +180,7 @@ pub fn run(args: &Args) -> Result<()> {
             let resolved = style.resolve(s)?;
             let settings = RenderSettings {
                 objects: *objects,
+                statistics: args.stats,
                 ..RenderSettings::new(extent)
             };
             let renderer = Renderer::new(&device, s, &resolved, &style.look, settings)?;
@@ -172,8 +192,12 @@ pub fn run(args: &Args) -> Result<()> {
         }
         let label = format!("dataset {}/{count} {}", d + 1, scene.name);
         let timings = interleaved(&mut subjects, 2, args.frames, &label)?;
+        let counted: Vec<Option<(u64, f64)>> = match args.stats {
+            true => subjects.iter_mut().map(overdraw).collect::<Result<_>>()?,
+            false => vec![None; subjects.len()],
+        };
         drop(subjects);
-        for ((technique, enhance, s, _, _), t) in configs.into_iter().zip(timings) {
+        for (((technique, enhance, s, _, _), t), counted) in configs.into_iter().zip(timings).zip(counted) {
             rows.push(Row {
                 dataset: scene.name.clone(),
                 objects: s.objects.len(),
@@ -185,11 +209,34 @@ pub fn run(args: &Args) -> Result<()> {
                 wall_fps: 1000.0 / t.median_wall(),
                 gbuffer_gpu_ms: t.median_gbuffer(),
                 enhance_gpu_ms: t.median_enhance(),
+                gbuffer_fs_invocations: counted.map(|c| c.0),
+                overdraw: counted.map(|c| c.1),
             });
         }
     }
     drop(device);
     report(args, &rows, &device_name, extent)
+}
+
+/// One more frame of `s`, untimed, with its G-buffer read back to count
+/// covered pixels: the G-buffer's fragment-shader invocations and overdraw.
+fn overdraw(s: &mut Subject) -> Result<Option<(u64, f64)>> {
+    let req = FrameRequest {
+        gbuffer: true,
+        ..FrameRequest::default()
+    };
+    let out = s.renderer.render(&s.scene, &s.camera, req)?;
+    let settings = s.renderer.settings();
+    let ids = out.gbuffer.as_ref().map(|g| g.ids.as_slice());
+    let figures = FrameStatistics::derive(&out.passes, ids, settings.extent, settings.samples);
+    let fragments = out
+        .passes
+        .iter()
+        .find(|p| p.name == "gbuffer")
+        .and_then(|p| p.statistics);
+    Ok(fragments
+        .zip(figures.and_then(|f| f.overdraw))
+        .map(|(c, o)| (c.fragment_invocations, o)))
 }
 
 /// Gradient FPS over Phong FPS per dataset and enhancement setting.
