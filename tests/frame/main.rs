@@ -3,7 +3,8 @@
 //! of rendering it: the G-buffer and the enhancement pass, the stability
 //! grid on the shader, extreme geometry and depth ranges, orthographic
 //! views, bands, contours, ramps and textures, the frame's resources, the
-//! object feeds and the overhead bench's paths, and the shared models.
+//! object feeds and the overhead bench's paths, the shared models, and the
+//! pipeline statistics of `--stats`.
 //! One binary (one link of the crate and its shaders); each file is a
 //! module: `cargo test --release --test frame contours::` runs one.
 
@@ -22,3 +23,4 @@ mod overhead_bench;
 mod projector_extremes;
 mod ramps_textures;
 mod stability_gpu;
+mod statistics;
