@@ -722,19 +722,19 @@ impl Renderer {
             s.reset(cmd);
         }
         // Each pass's statistics query spans what its timestamps time.
-        let pass = |name, record: &mut dyn FnMut() -> Result<(), GpuError>| {
-            timer.pass(cmd, name, || measured(stats, cmd, name, record))
-        };
-        pass("gbuffer", &mut || gbuffer.record(cmd, targets, geometry, &list, labels))?;
+        let pass = |name, record: &mut dyn FnMut()| timer.pass(cmd, name, || measured(stats, cmd, name, record));
+        let mut recorded = Ok(());
+        pass("gbuffer", &mut || {
+            recorded = gbuffer.record(cmd, targets, geometry, &list, labels)
+        });
+        recorded?;
         if let Some(e) = &self.enhance {
-            pass("enhance", &mut || Ok(e.record(ctx, timer, targets, depth)))?;
+            pass("enhance", &mut || e.record(ctx, timer, targets, depth));
         }
         let factor = self.enhance.as_ref().map(|e| &e.factor);
         // Fused, the display dispatch is the enhancement pass.
         let name = if self.fused.is_some() { "enhance" } else { "display" };
-        pass(name, &mut || {
-            Ok(self.display.record(ctx, timer, targets, factor, depth))
-        })?;
+        pass(name, &mut || self.display.record(ctx, timer, targets, factor, depth));
         Ok(())
     }
 }
