@@ -12,6 +12,7 @@ use crate::framing::{ProjectionKind, ViewSpec};
 use crate::gpu::capture::Capturer;
 use crate::gpu::{Device, Instance, Profiling, ValidationLog};
 use crate::look::Resolved;
+use crate::render::frame_statistics::FrameStatistics;
 use crate::render::renderer::GBufferReadback;
 use crate::render::settings::Selection;
 use crate::render::{FrameRequest, PassTiming, RenderSettings, Renderer};
@@ -135,8 +136,11 @@ pub struct RenderReport {
     pub vertex_normals: bool,
     /// Median over the measured frames of the summed pass GPU times.
     pub gpu_frame_ms: f64,
-    /// Per pass, the median GPU time over the frames rendered.
+    /// Per pass, the median GPU time over the frames rendered (and with
+    /// `--stats` the last measured frame's pipeline statistics).
     pub passes: Vec<PassTiming>,
+    /// What `--stats` derives from the passes' statistics.
+    pub statistics: Option<FrameStatistics>,
     pub record_ms: f64,
     pub frame_ms: f64,
     pub images: Vec<String>,
@@ -208,11 +212,7 @@ pub fn render_scene(scene: Scene, mut style: Style, job: &RenderJob) -> Result<R
     let device_span = trace::span("instance and device");
     let instance = Instance::new(job.validate)?;
     let validation = job.validate.then(|| instance.log.clone());
-    let profiling = Profiling {
-        statistics: job.settings.statistics,
-        calibrated_timestamps: trace::enabled(),
-    };
-    let device = Device::profiled(instance, job.device.as_deref(), profiling)?;
+    let device = Device::profiled(instance, job.device.as_deref(), profiling(job))?;
     drop(device_span);
     log::info!("device: {} ({})", device.name, device.driver);
     let camera = initial_camera(&scene, &style, job);
@@ -232,11 +232,7 @@ pub fn render_scene(scene: Scene, mut style: Style, job: &RenderJob) -> Result<R
     let total_frames = job.frames.max(1) + job.warmup;
     for k in 0..total_frames {
         let final_frame = k + 1 == total_frames;
-        let req = FrameRequest {
-            output: final_frame,
-            gbuffer: job.read_gbuffer && final_frame,
-            enhance: job.read_enhance && final_frame,
-        };
+        let req = frame_request(job, renderer.multisampled(), final_frame);
         let _frame = trace::span_with(|| ("frame".into(), Some(json!({ "of_job": k }))));
         let capturing = capture.as_mut().filter(|_| final_frame);
         if let Some(c) = capturing {
@@ -248,7 +244,13 @@ pub fn render_scene(scene: Scene, mut style: Style, job: &RenderJob) -> Result<R
         }
         series.push(out, k >= job.warmup);
     }
-    let (passes, gpu_frame_ms, record_ms, frame_ms, last) = series.finish();
+    let (passes, gpu_frame_ms, record_ms, frame_ms, mut last) = series.finish();
+    let ids = last.gbuffer.as_ref().map(|g| g.ids.as_slice());
+    let statistics = FrameStatistics::derive(&passes, ids, renderer.settings().extent, renderer.settings().samples);
+    if !job.read_gbuffer {
+        // Read back only to count covered pixels.
+        last.gbuffer = None;
+    }
     let images = renderer.image_names();
     let buffers = renderer.feature_buffer_names();
     let origin = renderer.origin();
@@ -266,6 +268,7 @@ pub fn render_scene(scene: Scene, mut style: Style, job: &RenderJob) -> Result<R
         origin,
         vertex_normals,
         passes,
+        statistics,
         gpu_frame_ms,
         record_ms,
         frame_ms,
@@ -361,6 +364,29 @@ fn numbered(path: &Path, n: u32) -> PathBuf {
     path.with_file_name(name)
 }
 
+/// The device features a job needs: pipeline statistics only for
+/// `--stats` and calibrated timestamps only while a trace records, so that
+/// a render without them opens the device as before.
+pub fn profiling(job: &RenderJob) -> Profiling {
+    Profiling {
+        statistics: job.settings.statistics,
+        calibrated_timestamps: trace::enabled(),
+    }
+}
+
+/// What frame `final_frame` reads back: the output on the final frame, what
+/// the job asks for, and with `--stats` the G-buffer (for its ids, to count
+/// covered pixels) where it is not multisampled. Earlier frames read
+/// nothing back.
+pub fn frame_request(job: &RenderJob, multisampled: bool, final_frame: bool) -> FrameRequest {
+    let counts_pixels = job.settings.statistics && !multisampled;
+    FrameRequest {
+        output: final_frame,
+        gbuffer: (job.read_gbuffer || counts_pixels) && final_frame,
+        enhance: job.read_enhance && final_frame,
+    }
+}
+
 impl RenderReport {
     /// The frame as the accuracy comparison needs it; `None` without a
     /// G-buffer read-back.
@@ -381,7 +407,7 @@ impl RenderReport {
     pub fn to_json(&self, out: &Path) -> Value {
         let s = &self.scene.stats;
         let (errors, warnings) = self.validation_counts();
-        json!({
+        let mut v = json!({
             "scene": self.scene.name,
             "output": out.display().to_string(),
             "width": self.image.width(),
@@ -410,13 +436,20 @@ impl RenderReport {
                 "errors": errors,
                 "warnings": warnings,
             },
-        })
+        });
+        if let Some(s) = &self.statistics {
+            v["statistics"] = s.to_json();
+        }
+        v
     }
 }
 
 /// A pass's GPU time, with its dispatches where it times them apart.
 fn pass_json(p: &PassTiming) -> Value {
     let mut v = json!({"name": p.name, "gpu_ms": p.gpu_ms});
+    if let Some(s) = &p.statistics {
+        v["statistics"] = serde_json::to_value(s).expect("plain numbers");
+    }
     if !p.dispatches.is_empty() {
         v["dispatches"] = p
             .dispatches
@@ -458,4 +491,32 @@ pub fn info_json(scene: &Scene) -> Value {
             },
         })).collect::<Vec<_>>(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Without `--stats` the device has no statistics feature and no frame
+    /// reads more back than the job asks for.
+    #[test]
+    fn statistics_cost_nothing_unless_asked_for() {
+        let mut job = RenderJob::new([8, 8]);
+        assert_eq!(profiling(&job), Profiling::default());
+        for multisampled in [false, true] {
+            for final_frame in [false, true] {
+                let req = frame_request(&job, multisampled, final_frame);
+                assert!(!req.gbuffer && !req.enhance, "{req:?}");
+                assert_eq!(req.output, final_frame);
+            }
+        }
+        job.settings.statistics = true;
+        assert!(profiling(&job).statistics);
+        assert!(frame_request(&job, false, true).gbuffer);
+        assert!(!frame_request(&job, false, false).gbuffer);
+        assert!(
+            !frame_request(&job, true, true).gbuffer,
+            "a multisampled G-buffer cannot be read back"
+        );
+    }
 }
