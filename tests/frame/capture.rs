@@ -154,3 +154,40 @@ fn a_capture_never_replaces_what_is_not_a_regular_file() {
     crate::common::assert_clean_failure(&o, &["--capture pipe.rdc", "not a regular file"]);
     assert!(!d.join("projtex.png").exists(), "refused before rendering");
 }
+
+/// With the library hidden (a mount namespace binds /dev/null over it),
+/// `--capture` says how to install RenderDoc and how to run under
+/// renderdoccmd. Needs the right to make a mount namespace (root); skips
+/// with a message without it.
+#[test]
+fn without_renderdoc_the_message_says_how_to_get_it() {
+    let library = ["/usr/lib/librenderdoc.so", "/usr/lib64/librenderdoc.so"]
+        .into_iter()
+        .find(|p| std::path::Path::new(p).exists());
+    let d = temp_dir("capture-missing");
+    let exe = env!("CARGO_BIN_EXE_projtex");
+    let script = match library {
+        Some(l) => format!("mount --bind /dev/null {l} && exec {exe} render --width 32 --height 32 --capture x.rdc"),
+        None => format!("exec {exe} render --width 32 --height 32 --capture x.rdc"),
+    };
+    let o = std::process::Command::new("unshare")
+        .args(["-m", "sh", "-c", &script])
+        .current_dir(&d)
+        .output()
+        .unwrap();
+    let err = stderr(&o);
+    if library.is_some() && (err.contains("unshare:") || err.contains("mount:")) {
+        eprintln!("skipping: cannot hide RenderDoc in a mount namespace here: {err}");
+        return;
+    }
+    crate::common::assert_clean_failure(
+        &o,
+        &[
+            "--capture x.rdc",
+            "RenderDoc is not installed",
+            "apt install renderdoccmd",
+            "renderdoccmd capture",
+        ],
+    );
+    assert!(!d.join("projtex.png").exists(), "refused before rendering");
+}
