@@ -9,7 +9,6 @@ use serde_json::{json, Value};
 
 use crate::camera::{Camera, Orbit};
 use crate::framing::{ProjectionKind, ViewSpec};
-use crate::gpu::capture::Capturer;
 use crate::gpu::{Device, Instance, Profiling, ValidationLog};
 use crate::look::Resolved;
 use crate::render::frame_statistics::FrameStatistics;
@@ -21,6 +20,9 @@ use crate::scene::{default_scene::default_scene, gltf, Scene};
 use crate::style::Style;
 use crate::timing::FrameSeries;
 use crate::trace;
+
+mod capture;
+pub use capture::FrameCapture;
 
 /// Loads a glTF file, or the built-in assembly when `path` is `None`.
 pub fn load_scene(path: Option<&Path>) -> Result<Scene> {
@@ -278,90 +280,6 @@ pub fn render_scene(scene: Scene, mut style: Style, job: &RenderJob) -> Result<R
         driver,
         validation,
     })
-}
-
-/// A RenderDoc capture headed for a file: RenderDoc writes it beside the
-/// file under a hidden name, and it is renamed into place when complete,
-/// so an existing capture is replaced only by a whole one.
-pub struct FrameCapture {
-    capturer: Capturer,
-    /// Where captures go; `None` leaves them where RenderDoc was told
-    /// (`renderdoccmd capture -c PREFIX`).
-    path: Option<PathBuf>,
-    template: PathBuf,
-    /// Captures written so far: the second and later get `-2`, `-3`, …
-    written: u32,
-}
-
-impl FrameCapture {
-    /// Loads RenderDoc, to write captures to `path`; call it before the
-    /// instance is created.
-    pub fn new(path: &Path) -> Result<Self> {
-        let target = crate::output::write_target(path).with_context(|| format!("--capture {}", path.display()))?;
-        let dir = target
-            .parent()
-            .filter(|p| !p.as_os_str().is_empty())
-            .unwrap_or(Path::new("."));
-        let name = target
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let template = dir.join(format!(".{name}.capture-{}", std::process::id()));
-        Ok(Self {
-            capturer: Capturer::load().with_context(|| format!("--capture {}", path.display()))?,
-            path: Some(path.to_owned()),
-            template,
-            written: 0,
-        })
-    }
-
-    /// The RenderDoc that `renderdoccmd capture` loaded, writing where it
-    /// was told; `None` outside it.
-    pub fn preloaded() -> Option<Self> {
-        Some(Self {
-            capturer: Capturer::preloaded()?,
-            path: None,
-            template: PathBuf::new(),
-            written: 0,
-        })
-    }
-
-    /// Starts capturing what is submitted from now on.
-    pub fn start(&mut self) {
-        let _span = trace::span("capture start");
-        let template = self.path.as_ref().map(|_| self.template.as_path());
-        self.capturer.start(template);
-    }
-
-    /// Ends the capture and moves it into place; returns where it is.
-    pub fn finish(&mut self, title: &str) -> Result<PathBuf> {
-        let _span = trace::span("capture end");
-        let written = self.capturer.end(title)?;
-        let Some(path) = &self.path else {
-            return Ok(written);
-        };
-        self.written += 1;
-        let path = match self.written {
-            1 => path.clone(),
-            n => numbered(path, n),
-        };
-        crate::output::rename_into_place(&written, &path)
-            .with_context(|| format!("moving the capture {} to {}", written.display(), path.display()))?;
-        Ok(path)
-    }
-}
-
-/// `frame.rdc` → `frame-2.rdc`.
-fn numbered(path: &Path, n: u32) -> PathBuf {
-    let stem = path
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let name = match path.extension() {
-        Some(e) => format!("{stem}-{n}.{}", e.to_string_lossy()),
-        None => format!("{stem}-{n}"),
-    };
-    path.with_file_name(name)
 }
 
 /// The device features a job needs: pipeline statistics only for

@@ -47,19 +47,28 @@ pub fn write_target(path: &Path) -> std::io::Result<PathBuf> {
     ))
 }
 
-/// Writes `bytes` to `path` atomically (temporary file + rename), through
-/// symlinks to their target, keeping an existing target's permissions.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    static SERIAL: AtomicU32 = AtomicU32::new(0);
+/// A write to `path`'s target ([`write_target`]), its folder, and its file
+/// name: where files that become it are written first, so that renaming
+/// them into place stays on one filesystem.
+pub fn target_in_folder(path: &Path) -> std::io::Result<(PathBuf, PathBuf, String)> {
     let target = write_target(path)?;
     let dir = target
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
+        .unwrap_or(Path::new("."))
+        .to_owned();
     let name = target
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| "out".into());
+    Ok((target, dir, name))
+}
+
+/// Writes `bytes` to `path` atomically (temporary file + rename), through
+/// symlinks to their target, keeping an existing target's permissions.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    static SERIAL: AtomicU32 = AtomicU32::new(0);
+    let (target, dir, name) = target_in_folder(path)?;
     let permissions = std::fs::metadata(&target).ok().map(|m| m.permissions());
     // create_new: never follows a symlink planted at the temporary name.
     let (tmp, mut f) = loop {
