@@ -650,6 +650,10 @@ impl Live {
                 self.session.set_view(view);
                 Ok(())
             }
+            Action::Capture => {
+                self.request_capture();
+                Ok(())
+            }
             Action::Autosave(restore) => {
                 let offered = self.autosave.take();
                 match offered {
@@ -685,6 +689,7 @@ impl Live {
             unsaved: self.unsaved(),
             exporting: self.export.as_ref().map(|j| j.line()),
             autosave: self.autosave.as_ref().map(|a| a.0.as_path()),
+            can_capture: self.capture.available(),
         };
         let (session, panel_state, shown) = (&self.session, &mut self.panel, self.panel_shown);
         let prompt = self.prompt;

@@ -39,6 +39,8 @@ pub enum Action {
     Autosave(bool),
     /// A view typed in the figure section (camera moves are no edits).
     View(crate::framing::ViewSpec),
+    /// A RenderDoc capture of the next frame (as F12).
+    Capture,
 }
 
 /// What the panel keeps between frames.
@@ -74,6 +76,8 @@ pub struct PanelInfo<'a> {
     pub exporting: Option<String>,
     /// An autosave newer than the style, offered until answered.
     pub autosave: Option<&'a std::path::Path>,
+    /// Whether RenderDoc can capture (the Capture button is shown).
+    pub can_capture: bool,
 }
 
 pub fn show(ui: &mut Ui, session: &Session, info: &PanelInfo<'_>, st: &mut PanelState) -> Vec<Action> {
@@ -658,6 +662,16 @@ fn file(ui: &mut Ui, info: &PanelInfo<'_>, st: &mut PanelState, out: &mut Vec<Ac
         remember(st, "save", &r);
         if r.clicked() {
             out.push(Action::Save(PathBuf::from(st.save_path.trim())));
+        }
+        // Only where RenderDoc is in the process (`--capture`, renderdoccmd).
+        if info.can_capture {
+            let r = ui
+                .button("Capture")
+                .on_hover_text("F12: a RenderDoc capture of the next frame");
+            remember(st, "capture", &r);
+            if r.clicked() {
+                out.push(Action::Capture);
+            }
         }
     });
     if let Some((m, error)) = &st.message {

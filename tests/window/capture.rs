@@ -1,4 +1,4 @@
-//! F12 in the window writes a RenderDoc capture of a full scene frame (the
+//! F12 (or the panel's Capture button) in the window writes a RenderDoc capture of a full scene frame (the
 //! G-buffer, the enhancement and the ui, not the idle ui-only re-present),
 //! and `view --trace` records CPU and GPU spans until the window exits.
 
@@ -35,7 +35,8 @@ fn f12_captures_a_full_scene_frame_and_the_trace_records_until_exit() {
         }
     };
     v.act("F12", |v| v.key("F12"), captured("w.rdc"));
-    v.act("F12 again", |v| v.key("F12"), captured("w-2.rdc"));
+    // The panel's button does what F12 does.
+    v.act("Capture", |v| v.click_widget("capture"), captured("w-2.rdc"));
     let (status, err) = v.quit();
     assert!(status.success(), "{err}");
     assert!(err.contains("wrote v.json"), "{err}");
