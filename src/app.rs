@@ -214,7 +214,7 @@ pub fn render_scene(scene: Scene, mut style: Style, job: &RenderJob) -> Result<R
     let device_span = trace::span("instance and device");
     let instance = Instance::new(job.validate)?;
     let validation = job.validate.then(|| instance.log.clone());
-    let device = Device::profiled(instance, job.device.as_deref(), profiling(job))?;
+    let device = Device::profiled(instance, job.device.as_deref(), profiling(job.settings.statistics))?;
     drop(device_span);
     log::info!("device: {} ({})", device.name, device.driver);
     let camera = initial_camera(&scene, &style, job);
@@ -282,12 +282,12 @@ pub fn render_scene(scene: Scene, mut style: Style, job: &RenderJob) -> Result<R
     })
 }
 
-/// The device features a job needs: pipeline statistics only for
-/// `--stats` and calibrated timestamps only while a trace records, so that
-/// a render without them opens the device as before.
-pub fn profiling(job: &RenderJob) -> Profiling {
+/// The device features a command needs: pipeline statistics only where
+/// `statistics` (`--stats`) and calibrated timestamps only while a trace
+/// records, so that a run without them opens the device as before.
+pub fn profiling(statistics: bool) -> Profiling {
     Profiling {
-        statistics: job.settings.statistics,
+        statistics,
         calibrated_timestamps: trace::enabled(),
     }
 }
@@ -420,7 +420,7 @@ mod tests {
     #[test]
     fn statistics_cost_nothing_unless_asked_for() {
         let mut job = RenderJob::new([8, 8]);
-        assert_eq!(profiling(&job), Profiling::default());
+        assert_eq!(profiling(job.settings.statistics), Profiling::default());
         for multisampled in [false, true] {
             for final_frame in [false, true] {
                 let req = frame_request(&job, multisampled, final_frame);
@@ -429,7 +429,7 @@ mod tests {
             }
         }
         job.settings.statistics = true;
-        assert!(profiling(&job).statistics);
+        assert!(profiling(job.settings.statistics).statistics);
         assert!(frame_request(&job, false, true).gbuffer);
         assert!(!frame_request(&job, false, false).gbuffer);
         assert!(

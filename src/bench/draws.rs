@@ -175,7 +175,7 @@ pub fn crossover(rows: &[Row], generated: &[String]) -> Option<usize> {
 
 pub fn run(args: &Args) -> Result<()> {
     let instance = Instance::new(false)?;
-    let device = Device::profiled(instance, args.common.device.as_deref(), super::traced_device())?;
+    let device = Device::profiled(instance, args.common.device.as_deref(), crate::app::profiling(false))?;
     if !device.indirect_draws() {
         anyhow::bail!(
             "{}: no indirect draws (ObjectFeed::Indirect): nothing to compare",

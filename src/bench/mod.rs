@@ -47,12 +47,3 @@ pub struct Common {
     #[arg(long)]
     pub device: Option<String>,
 }
-
-/// The device features a bench's `--trace` needs: calibrated timestamps
-/// while a trace records, nothing otherwise.
-pub fn traced_device() -> crate::gpu::Profiling {
-    crate::gpu::Profiling {
-        statistics: false,
-        calibrated_timestamps: crate::trace::enabled(),
-    }
-}

@@ -14,7 +14,7 @@ use super::measure::{interleaved, Subject};
 use super::report::{BenchReport, Csv, Text};
 use crate::app::load_scene;
 use crate::framing::default_view;
-use crate::gpu::{Device, Instance, Profiling};
+use crate::gpu::{Device, Instance};
 use crate::render::frame_statistics::FrameStatistics;
 use crate::render::settings::ObjectFeed;
 use crate::render::FrameRequest;
@@ -129,11 +129,11 @@ fn datasets(args: &Args) -> Result<Vec<Scene>> {
 pub fn run(args: &Args) -> Result<()> {
     let extent = [args.width, args.height];
     let instance = Instance::new(false)?;
-    let profiling = Profiling {
-        statistics: args.stats,
-        ..Profiling::default()
-    };
-    let device = Device::profiled(instance, args.common.device.as_deref(), profiling)?;
+    let device = Device::profiled(
+        instance,
+        args.common.device.as_deref(),
+        crate::app::profiling(args.stats),
+    )?;
     let device_name = format!("{} ({})", device.name, device.driver);
     let mut rows = Vec::new();
     let sets = datasets(args)?;

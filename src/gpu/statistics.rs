@@ -3,7 +3,7 @@
 //! built with statistics has this pool, and only a device opened with
 //! `Profiling::statistics` can make one.
 
-use std::cell::RefCell;
+use std::cell::Cell;
 use std::sync::Arc;
 
 use ash::vk;
@@ -61,8 +61,8 @@ impl PipelineStatistics {
 /// One statistics query per pass of a frame.
 pub struct PassStatistics {
     pool: QueryPool,
-    /// The passes begun this frame, in query order.
-    names: RefCell<Vec<&'static str>>,
+    /// Queries begun this frame, one per pass.
+    begun: Cell<u32>,
     capacity: u32,
     device: Arc<Device>,
 }
@@ -84,7 +84,7 @@ impl PassStatistics {
         let pool = unsafe { QueryPool::create(device, &info, "pass statistics") }?;
         Ok(Self {
             pool,
-            names: RefCell::new(Vec::new()),
+            begun: Cell::new(0),
             capacity: max_passes,
             device: device.clone(),
         })
@@ -92,7 +92,7 @@ impl PassStatistics {
 
     /// Starts a frame: resets the queries (outside any render pass).
     pub fn reset(&self, cmd: vk::CommandBuffer) {
-        self.names.borrow_mut().clear();
+        self.begun.set(0);
         // SAFETY: `cmd` is recording, outside a render pass.
         unsafe {
             self.device
@@ -104,13 +104,10 @@ impl PassStatistics {
     /// Records one pass through `record` inside its own query. The query
     /// must begin and end outside render passes, so `record` begins and
     /// ends any render pass it needs.
-    pub fn pass<T>(&self, cmd: vk::CommandBuffer, name: &'static str, record: impl FnOnce() -> T) -> T {
-        let query = {
-            let mut names = self.names.borrow_mut();
-            assert!((names.len() as u32) < self.capacity, "more passes than the pool holds");
-            names.push(name);
-            names.len() as u32 - 1
-        };
+    pub fn pass<T>(&self, cmd: vk::CommandBuffer, record: impl FnOnce() -> T) -> T {
+        let query = self.begun.get();
+        assert!(query < self.capacity, "more passes than the pool holds");
+        self.begun.set(query + 1);
         // SAFETY: `query` was reset in this command buffer and is below the
         // capacity; no other statistics query is active (passes follow one
         // another).
@@ -127,12 +124,12 @@ impl PassStatistics {
 
     /// Each pass's statistics of the frame just waited for, in the order
     /// they were recorded.
-    pub fn read(&self) -> Result<Vec<(&'static str, PipelineStatistics)>, GpuError> {
-        let names = self.names.borrow();
-        if names.is_empty() {
+    pub fn read(&self) -> Result<Vec<PipelineStatistics>, GpuError> {
+        let begun = self.begun.get() as usize;
+        if begun == 0 {
             return Ok(Vec::new());
         }
-        let mut data = vec![[0u64; VALUES]; names.len()];
+        let mut data = vec![[0u64; VALUES]; begun];
         // SAFETY: the frame's fence was waited for, so every query begun in
         // it is available; each element holds one query's values.
         unsafe {
@@ -144,25 +141,7 @@ impl PassStatistics {
             )
         }
         .call("vkGetQueryPoolResults")?;
-        Ok(names
-            .iter()
-            .zip(&data)
-            .map(|(&n, v)| (n, PipelineStatistics::from_results(v)))
-            .collect())
-    }
-}
-
-/// Records `record` inside a statistics query where `stats` is on, else
-/// just records it.
-pub fn measured<T>(
-    stats: Option<&PassStatistics>,
-    cmd: vk::CommandBuffer,
-    name: &'static str,
-    record: impl FnOnce() -> T,
-) -> T {
-    match stats {
-        Some(s) => s.pass(cmd, name, record),
-        None => record(),
+        Ok(data.iter().map(PipelineStatistics::from_results).collect())
     }
 }
 

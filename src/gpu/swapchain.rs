@@ -409,14 +409,8 @@ impl FrameSlot {
         unsafe { device.raw.get_fence_status(self.done.raw) }.call("vkGetFenceStatus")
     }
 
-    /// Milliseconds between this slot's timestamps, from its last frame
-    /// (call after [`FrameSlot::wait`]).
-    pub fn elapsed_ms(&self, device: &Device) -> Option<f64> {
-        let t = self.ticks(device)?;
-        Some(t[1].saturating_sub(t[0]) as f64 * device.timestamp_period_ns? * 1e-6)
-    }
-
-    /// This slot's two timestamps from its last frame, in ticks.
+    /// This slot's two timestamps from its last frame, in ticks (call
+    /// after [`FrameSlot::wait`]).
     pub fn ticks(&self, device: &Device) -> Option<[u64; 2]> {
         let pool = self.timestamps.as_ref()?;
         if !self.timed {

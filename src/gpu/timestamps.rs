@@ -7,6 +7,7 @@ use ash::vk;
 
 use super::device::Calibration;
 use super::handles::QueryPool;
+use super::statistics::{PassStatistics, PipelineStatistics};
 use super::{Device, GpuError, VkResultExt};
 
 /// One timed span: a pass, or a dispatch inside the pass `parent`.
@@ -44,6 +45,8 @@ pub struct TimedPass {
     pub name: &'static str,
     pub ms: Option<f64>,
     pub dispatches: Vec<(&'static str, Option<f64>)>,
+    /// Where the timer counts them ([`PassTimer::with_statistics`]).
+    pub statistics: Option<PipelineStatistics>,
 }
 
 /// Two timestamps per span; `None` times where the queue has none. The
@@ -58,6 +61,8 @@ pub struct PassTimer {
     capacity: u32,
     /// Whether dispatches get debug labels of their own (passes always do).
     labels: bool,
+    /// A pipeline-statistics query around each pass, where asked for.
+    statistics: Option<PassStatistics>,
     device: Arc<Device>,
 }
 
@@ -83,14 +88,30 @@ impl PassTimer {
             open: Cell::new(None),
             capacity,
             labels,
+            statistics: None,
             device: device.clone(),
         })
+    }
+
+    /// Also counts each pass's pipeline statistics, over what its
+    /// timestamps time.
+    pub fn with_statistics(mut self, statistics: PassStatistics) -> Self {
+        self.statistics = Some(statistics);
+        self
+    }
+
+    /// Whether passes are counted ([`PassTimer::with_statistics`]).
+    pub fn counts_statistics(&self) -> bool {
+        self.statistics.is_some()
     }
 
     /// Starts a frame: resets the queries (outside any render pass).
     pub fn reset(&self, cmd: vk::CommandBuffer) {
         self.spans.borrow_mut().clear();
         self.open.set(None);
+        if let Some(s) = &self.statistics {
+            s.reset(cmd);
+        }
         if let Some(p) = &self.pool {
             // SAFETY: `cmd` is recording, outside a render pass.
             unsafe { self.device.raw.cmd_reset_query_pool(cmd, p.raw, 0, self.capacity) };
@@ -102,7 +123,10 @@ impl PassTimer {
     pub fn pass<T>(&self, cmd: vk::CommandBuffer, name: &'static str, record: impl FnOnce() -> T) -> T {
         self.device.begin_label(cmd, name);
         self.begin(cmd, name);
-        let result = record();
+        let result = match &self.statistics {
+            Some(s) => s.pass(cmd, record),
+            None => record(),
+        };
         self.end(cmd);
         self.device.end_label(cmd);
         result
@@ -168,6 +192,12 @@ impl PassTimer {
     pub fn read_passes(&self) -> Result<Vec<TimedPass>, GpuError> {
         let spans = self.spans.borrow();
         let ms = self.span_ms(spans.len())?;
+        // One query per pass, in the order the passes were recorded.
+        let mut counted = match &self.statistics {
+            Some(s) => s.read()?.into_iter().map(Some).collect(),
+            None => Vec::new(),
+        }
+        .into_iter();
         let mut passes: Vec<TimedPass> = Vec::new();
         let mut index = vec![0; spans.len()];
         for (k, s) in spans.iter().enumerate() {
@@ -178,6 +208,7 @@ impl PassTimer {
                         name: s.name,
                         ms: ms[k],
                         dispatches: Vec::new(),
+                        statistics: counted.next().flatten(),
                     });
                 }
                 Some(p) => passes[index[p]].dispatches.push((s.name, ms[k])),

@@ -6,6 +6,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use serde_json::json;
 
+use crate::gpu::commands::CommandContext;
 use crate::gpu::timestamps::{host_ns, PassTimer};
 use crate::gpu::{Device, GpuError};
 use crate::trace;
@@ -21,6 +22,32 @@ pub fn next_frame() -> u64 {
 /// A CPU span of frame `frame`.
 pub fn span(name: &'static str, frame: u64) -> trace::Span {
     trace::span_with(|| (Cow::Borrowed(name), Some(json!({ "frame": frame }))))
+}
+
+/// Submits `ctx`'s commands and waits for them as frame `frame`, each step
+/// in a span of its own; returns when it was submitted while a trace
+/// records (for [`gpu_spans`]).
+pub fn submit_and_wait(ctx: &CommandContext, frame: u64) -> Result<Option<u64>, GpuError> {
+    let submitted_ns = trace::enabled().then(trace::now_ns);
+    {
+        let _span = span("submit", frame);
+        ctx.submit()?;
+    }
+    let _span = span("wait", frame);
+    ctx.wait()?;
+    Ok(submitted_ns)
+}
+
+/// Puts one span timed on the GPU, by its two timestamps, on the trace:
+/// mapped through calibrated timestamps, and left out without them (with
+/// no submission time to align it to).
+pub fn calibrated_gpu_span(device: &Device, name: &str, ticks: [u64; 2]) -> Result<(), GpuError> {
+    let (Some(period), Some(c)) = (device.timestamp_period_ns, device.calibrate()?) else {
+        return Ok(());
+    };
+    let at = |t| host_ns(t, &c, period, device.timestamp_bits);
+    trace::gpu_span(name, at(ticks[0]), at(ticks[1]), None);
+    Ok(())
 }
 
 /// Puts a frame's GPU spans, as `timer` took them, on the trace. With

@@ -10,7 +10,7 @@ use ash::vk;
 use crate::camera::Camera;
 use crate::gpu::barrier::Access;
 use crate::gpu::commands::CommandContext;
-use crate::gpu::statistics::{measured, PassStatistics, PipelineStatistics};
+use crate::gpu::statistics::{PassStatistics, PipelineStatistics};
 use crate::gpu::timestamps::PassTimer;
 use crate::gpu::{Buffer, BufferDesc, Device, GpuError, Image};
 use crate::look::{DisplaySettings, FeatureSet, Look, Resolved};
@@ -77,9 +77,9 @@ pub struct FrameOutput {
 
 pub struct Renderer {
     ctx: CommandContext,
+    /// Counts pipeline statistics only with `RenderSettings::statistics`:
+    /// without it no statistics pool exists.
     timer: PassTimer,
-    /// Only with `RenderSettings::statistics`: without it no pool exists.
-    statistics: Option<PassStatistics>,
     geometry: Geometry,
     camera: Buffer,
     transfer: Option<TransferArray>,
@@ -398,11 +398,10 @@ impl Renderer {
         let stride = check_extent(device, &settings)?;
         let ctx = CommandContext::new(device, "frame commands")?;
         // The three passes and up to four dispatches inside the enhancement.
-        let timer = PassTimer::new(device, 7, settings.label_objects)?;
-        let statistics = settings
-            .statistics
-            .then(|| PassStatistics::new(device, 3))
-            .transpose()?;
+        let mut timer = PassTimer::new(device, 7, settings.label_objects)?;
+        if settings.statistics {
+            timer = timer.with_statistics(PassStatistics::new(device, 3)?);
+        }
         let origin = match settings.origin {
             Origin::SceneCentre => scene.centre,
             Origin::World => DVec3::ZERO,
@@ -477,7 +476,6 @@ impl Renderer {
         Ok(Self {
             ctx,
             timer,
-            statistics,
             geometry,
             camera,
             transfer,
@@ -511,7 +509,7 @@ impl Renderer {
 
     /// Whether this renderer made a statistics query pool.
     pub fn has_statistics_pool(&self) -> bool {
-        self.statistics.is_some()
+        self.timer.counts_statistics()
     }
 
     /// Whether the G-buffer is multisampled (then it cannot be read back).
@@ -645,37 +643,28 @@ impl Renderer {
         };
         let record_ms = t0.elapsed().as_secs_f64() * 1e3;
         let t1 = Instant::now();
-        let submitted_ns = trace::enabled().then(trace::now_ns);
-        let done = recorded
-            .and_then(|()| {
-                let _span = frame_trace::span("submit", frame);
-                self.ctx.submit()
-            })
-            .and_then(|()| {
-                let _span = frame_trace::span("wait", frame);
-                self.ctx.wait()
-            });
-        if let Err(e) = done {
-            // The images' remembered accesses describe commands that never
-            // ran: the next frame must not start from them.
-            for image in self.frame_written_images() {
-                image.forget_access();
+        let done = recorded.and_then(|()| frame_trace::submit_and_wait(&self.ctx, frame));
+        let submitted_ns = match done {
+            Ok(at) => at,
+            Err(e) => {
+                // The images' remembered accesses describe commands that never
+                // ran: the next frame must not start from them.
+                for image in self.frame_written_images() {
+                    image.forget_access();
+                }
+                return Err(e);
             }
-            return Err(e);
-        }
+        };
         let submit_wait_ms = t1.elapsed().as_secs_f64() * 1e3;
         if let Some(at) = submitted_ns {
             frame_trace::gpu_spans(&self.device, &self.timer, frame, at)?;
         }
-        let counted = self.statistics.as_ref().map(|s| s.read()).transpose()?;
-        // Both record the same passes in the same order.
-        let counted_as = |name| counted.as_ref()?.iter().find(|(n, _)| *n == name).map(|c| c.1);
         let passes = self
             .timer
             .read_passes()?
             .into_iter()
             .map(|p| PassTiming {
-                statistics: counted_as(p.name),
+                statistics: p.statistics,
                 name: p.name,
                 gpu_ms: p.ms,
                 dispatches: p
@@ -744,25 +733,16 @@ impl Renderer {
             feed: self.feed.as_ref(),
         };
         let (gbuffer, geometry, labels) = (&self.gbuffer, &self.geometry, self.settings.label_objects);
-        let (timer, stats) = (&self.timer, self.statistics.as_ref());
+        let timer = &self.timer;
         timer.reset(cmd);
-        if let Some(s) = stats {
-            s.reset(cmd);
-        }
-        // Each pass's statistics query spans what its timestamps time.
-        let pass = |name, record: &mut dyn FnMut()| timer.pass(cmd, name, || measured(stats, cmd, name, record));
-        let mut recorded = Ok(());
-        pass("gbuffer", &mut || {
-            recorded = gbuffer.record(cmd, targets, geometry, &list, labels)
-        });
-        recorded?;
+        timer.pass(cmd, "gbuffer", || gbuffer.record(cmd, targets, geometry, &list, labels))?;
         if let Some(e) = &self.enhance {
-            pass("enhance", &mut || e.record(ctx, timer, targets, depth));
+            timer.pass(cmd, "enhance", || e.record(ctx, timer, targets, depth));
         }
         let factor = self.enhance.as_ref().map(|e| &e.factor);
         // Fused, the display dispatch is the enhancement pass.
         let name = if self.fused.is_some() { "enhance" } else { "display" };
-        pass(name, &mut || self.display.record(ctx, timer, targets, factor, depth));
+        timer.pass(cmd, name, || self.display.record(ctx, timer, targets, factor, depth));
         Ok(())
     }
 }

@@ -221,9 +221,12 @@ impl Presenter {
         // Everything submitted up to this slot's frame is done with what
         // was retired before it.
         d.destroy_retired(self.serials[self.next]);
-        let ui_ms = slot.elapsed_ms(d);
-        if crate::trace::enabled() {
-            trace_ui_span(d, slot)?;
+        let ticks = slot.ticks(d);
+        let ui_ms = ticks
+            .zip(d.timestamp_period_ns)
+            .map(|(t, period)| t[1].saturating_sub(t[0]) as f64 * period * 1e-6);
+        if let Some(ticks) = ticks.filter(|_| crate::trace::enabled()) {
+            crate::render::frame_trace::calibrated_gpu_span(d, "ui", ticks)?;
         }
         let Some(chain) = &self.swapchain else {
             // The surface itself has no area (some systems minimise so).
@@ -376,18 +379,6 @@ fn make_swapchain(
 /// Records the clear of the acquired image `target` to the background
 /// and, with a scene image, its blit into the image area, leaving the
 /// image in TRANSFER_DST for the panel's render pass.
-/// The slot's last ui pass on the trace's GPU track: its timestamps mapped
-/// through calibrated timestamps (it has no submission time to align to
-/// otherwise, so without them it is left out).
-fn trace_ui_span(d: &Device, slot: &FrameSlot) -> Result<()> {
-    let (Some(ticks), Some(period), Some(c)) = (slot.ticks(d), d.timestamp_period_ns, d.calibrate()?) else {
-        return Ok(());
-    };
-    let at = |t| crate::gpu::timestamps::host_ns(t, &c, period, d.timestamp_bits);
-    crate::trace::gpu_span("ui", at(ticks[0]), at(ticks[1]), None);
-    Ok(())
-}
-
 fn record_image_area(
     d: &Device,
     cmd: vk::CommandBuffer,

@@ -192,15 +192,7 @@ impl OverheadBench {
         let record_ms = t0.elapsed().as_secs_f64() * 1e3;
         drop(record_span);
         let t1 = Instant::now();
-        let submitted_ns = crate::trace::enabled().then(crate::trace::now_ns);
-        {
-            let _span = frame_trace::span("submit", frame);
-            ctx.submit()?;
-        }
-        {
-            let _span = frame_trace::span("wait", frame);
-            ctx.wait()?;
-        }
+        let submitted_ns = frame_trace::submit_and_wait(ctx, frame)?;
         let submit_ms = t1.elapsed().as_secs_f64() * 1e3;
         if let Some(at) = submitted_ns {
             frame_trace::gpu_spans(&self.device, &self.timer, frame, at)?;

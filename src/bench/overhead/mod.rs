@@ -193,7 +193,7 @@ pub fn run(args: &Args) -> Result<()> {
         );
     }
     let instance = Instance::new(false)?;
-    let device = Device::profiled(instance, args.common.device.as_deref(), super::traced_device())?;
+    let device = Device::profiled(instance, args.common.device.as_deref(), crate::app::profiling(false))?;
     let device_name = format!("{} ({})", device.name, device.driver);
     let sweep_args = Sweep {
         extents: args.sizes.clone(),

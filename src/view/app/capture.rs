@@ -34,8 +34,6 @@ impl Live {
     pub(super) fn request_capture(&mut self) {
         if self.capture.available() {
             self.capture.pending = true;
-            // The captured frame renders the scene again.
-            self.dirty = true;
             self.window.request_redraw();
         } else {
             self.report(anyhow::anyhow!(
@@ -51,6 +49,7 @@ impl Live {
         if let (true, Some(c)) = (*pending, capture.as_mut()) {
             *pending = false;
             *open = true;
+            // The captured frame renders the scene again.
             self.dirty = true;
             c.start();
         }
