@@ -1,16 +1,17 @@
-//! Reading files that a file someone sent names: the name is resolved
-//! inside a root folder (symlinks followed, then checked), only regular files
-//! are opened, opening never blocks, and no more is read than asked for.
-//!
-//! The check and the open are two steps, so a local user who can swap a
-//! folder for a symlink between them could still redirect the read; what
-//! this guards against is the file's own content naming something outside.
+//! Reading files that a file someone sent names: the name is resolved by
+//! the kernel beneath a handle of the folder the person named (see
+//! [`beneath`]; symlinks inside the folder resolve, leaving it is refused),
+//! only regular files are opened, opening never blocks, and no more is read
+//! than asked for. Writes a script asks for go the same way.
 
 #![deny(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
 
-use std::fs::{File, Metadata};
+use std::fs::Metadata;
 use std::io::Read;
 use std::path::{Component, Path, PathBuf};
+
+mod beneath;
+pub use beneath::{resolver, Folder, Opened, Resolver};
 
 #[derive(Debug, thiserror::Error)]
 pub enum ConfineError {
@@ -26,6 +27,8 @@ pub enum ConfineError {
     Io(#[from] std::io::Error),
     #[error("is {0}, not a regular file")]
     NotRegular(&'static str),
+    #[error("is {0}, not a regular file; refusing to replace it")]
+    NotReplaced(&'static str),
     #[error("has {actual} bytes, fewer than the {wanted} the file declares")]
     Short { wanted: u64, actual: u64 },
 }
@@ -91,64 +94,23 @@ pub fn kind_of(meta: &Metadata) -> &'static str {
 }
 
 /// The checks reads and writes share: `relative` is a non-empty relative
-/// path without NUL bytes. Returns `root` resolved.
-fn relative_under(root: &Path, relative: &Path) -> Result<PathBuf, ConfineError> {
+/// path without NUL bytes (`root` is named in the error).
+fn relative_checked(relative: &Path, root: &Path) -> Result<(), ConfineError> {
     if relative.as_os_str().is_empty() {
         return Err(ConfineError::Empty);
     }
     if relative.as_os_str().as_encoded_bytes().contains(&0) {
         return Err(ConfineError::Nul);
     }
-    let root_real = canonical_root(root)?;
     if relative.has_root() || relative.components().any(|c| matches!(c, Component::Prefix(_))) {
-        return Err(ConfineError::Absolute { root: root_real });
+        return Err(ConfineError::Absolute { root: root.to_owned() });
     }
-    Ok(root_real)
+    Ok(())
 }
 
-/// Resolves `relative` inside `root`, following symlinks, and requires the
-/// result to stay inside `root` (also resolved). The result must exist.
-pub fn resolve_inside(root: &Path, relative: &Path) -> Result<PathBuf, ConfineError> {
-    let root_real = relative_under(root, relative)?;
-    let real = std::fs::canonicalize(root_real.join(relative))?;
-    if !real.starts_with(&root_real) {
-        return Err(ConfineError::Outside { root: root_real });
-    }
-    Ok(real)
-}
-
-/// Resolves a path that is to be written (it and folders below `root` need
-/// not exist yet) inside `root`. `..` is refused outright; the part that
-/// exists is resolved with symlinks followed (an existing final symlink
-/// too: a write goes to its target), and the result must stay inside
-/// `root`.
-pub fn resolve_output_inside(root: &Path, relative: &Path) -> Result<PathBuf, ConfineError> {
-    let root_real = relative_under(root, relative)?;
-    if relative.components().any(|c| matches!(c, Component::ParentDir)) {
-        return Err(ConfineError::Outside { root: root_real });
-    }
-    let mut existing = root_real.join(relative);
-    let mut rest = Vec::new();
-    // symlink_metadata: a dangling symlink exists, and is refused below
-    // (canonicalize cannot resolve it) rather than written through.
-    while std::fs::symlink_metadata(&existing).is_err() {
-        match (existing.file_name(), existing.parent()) {
-            (Some(name), Some(parent)) => {
-                rest.push(name.to_owned());
-                existing = parent.to_owned();
-            }
-            _ => return Err(ConfineError::Outside { root: root_real }),
-        }
-    }
-    let mut real = std::fs::canonicalize(&existing).map_err(|e| match std::fs::metadata(&existing) {
-        Err(_) if existing.is_symlink() => ConfineError::NotRegular("a dangling symbolic link"),
-        _ => ConfineError::Io(e),
-    })?;
-    real.extend(rest.iter().rev());
-    if !real.starts_with(&root_real) || real == root_real {
-        return Err(ConfineError::Outside { root: root_real });
-    }
-    Ok(real)
+/// Opens `relative` beneath `root` (see [`Folder::open_file`]).
+pub fn open_inside(root: &Path, relative: &Path) -> Result<Opened, ConfineError> {
+    Folder::open(root)?.open_file(relative)
 }
 
 /// `root` resolved; an empty path (the parent of a bare file name) is the
@@ -169,11 +131,11 @@ pub fn relative_inside(dir: &Path, path: &Path) -> Option<PathBuf> {
     path.strip_prefix(&dir).ok().map(Path::to_owned)
 }
 
-/// Opens a regular file for reading without blocking: the name is checked
-/// first (a device is never opened), and the open file again (the name may
-/// have changed in between). `O_NONBLOCK` keeps a FIFO swapped in between
-/// from blocking the open.
-pub fn open_regular(path: &Path) -> Result<(File, u64), ConfineError> {
+/// Opens a regular file the person named for reading without blocking:
+/// the name is checked first (a device is never opened), and the open file
+/// again (the name may have changed in between). `O_NONBLOCK` keeps a FIFO
+/// swapped in between from blocking the open.
+pub fn open_regular(path: &Path) -> Result<Opened, ConfineError> {
     let meta = std::fs::metadata(path)?;
     if !meta.is_file() {
         return Err(ConfineError::NotRegular(kind_of(&meta)));
@@ -190,45 +152,64 @@ pub fn open_regular(path: &Path) -> Result<(File, u64), ConfineError> {
     if !meta.is_file() {
         return Err(ConfineError::NotRegular(kind_of(&meta)));
     }
-    Ok((file, meta.len()))
+    Ok(Opened {
+        file,
+        len: meta.len(),
+        path: path.to_owned(),
+    })
 }
 
-/// Reads exactly `wanted` bytes from the start of a regular file (it may be
-/// longer); memory grows with what is actually read, not with `wanted`.
+/// Reads exactly `wanted` bytes from the start of a regular file the person
+/// named (see [`Opened::read_prefix`]).
 pub fn read_prefix(path: &Path, wanted: u64) -> Result<Vec<u8>, ConfineError> {
-    let (file, len) = open_regular(path)?;
-    if len < wanted {
-        return Err(ConfineError::Short { wanted, actual: len });
-    }
-    let mut out = Vec::new();
-    file.take(wanted).read_to_end(&mut out)?;
-    if (out.len() as u64) < wanted {
-        return Err(ConfineError::Short {
-            wanted,
-            actual: out.len() as u64,
-        });
-    }
-    Ok(out)
+    open_regular(path)?.read_prefix(wanted)
 }
 
-/// Reads a whole regular file of at most `limit` bytes.
+/// Reads a whole regular file the person named of at most `limit` bytes.
 pub fn read_bounded(path: &Path, limit: u64) -> Result<Vec<u8>, ReadError> {
-    let (file, len) = open_regular(path)?;
-    if len > limit {
-        return Err(ReadError::TooLarge { len, limit });
+    open_regular(path)?.read_bounded(limit)
+}
+
+impl Opened {
+    /// Reads exactly `wanted` bytes from the start (the file may be
+    /// longer); memory grows with what is actually read, not with `wanted`.
+    pub fn read_prefix(self, wanted: u64) -> Result<Vec<u8>, ConfineError> {
+        if self.len < wanted {
+            return Err(ConfineError::Short {
+                wanted,
+                actual: self.len,
+            });
+        }
+        let mut out = Vec::new();
+        self.file.take(wanted).read_to_end(&mut out)?;
+        if (out.len() as u64) < wanted {
+            return Err(ConfineError::Short {
+                wanted,
+                actual: out.len() as u64,
+            });
+        }
+        Ok(out)
     }
-    let mut out = Vec::new();
-    // One byte past the limit tells a file that grew since the check.
-    file.take(limit.saturating_add(1))
-        .read_to_end(&mut out)
-        .map_err(ConfineError::Io)?;
-    if out.len() as u64 > limit {
-        return Err(ReadError::TooLarge {
-            len: out.len() as u64,
-            limit,
-        });
+
+    /// Reads the whole file if it has at most `limit` bytes.
+    pub fn read_bounded(self, limit: u64) -> Result<Vec<u8>, ReadError> {
+        if self.len > limit {
+            return Err(ReadError::TooLarge { len: self.len, limit });
+        }
+        let mut out = Vec::new();
+        // One byte past the limit tells a file that grew since the check.
+        self.file
+            .take(limit.saturating_add(1))
+            .read_to_end(&mut out)
+            .map_err(ConfineError::Io)?;
+        if out.len() as u64 > limit {
+            return Err(ReadError::TooLarge {
+                len: out.len() as u64,
+                limit,
+            });
+        }
+        Ok(out)
     }
-    Ok(out)
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -247,9 +228,11 @@ mod tests {
     fn temp(name: &str) -> PathBuf {
         let d = std::env::temp_dir().join(format!("projtex-confine-{name}-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&d);
-        std::fs::create_dir_all(d.join("inner")).unwrap();
+        std::fs::create_dir_all(d.join("inner/sub")).unwrap();
         d
     }
+
+    const RESOLVERS: [Resolver; 2] = [Resolver::Openat2, Resolver::Walk];
 
     #[test]
     fn relative_paths_stay_inside() {
@@ -257,60 +240,170 @@ mod tests {
         std::fs::write(d.join("inner/a.bin"), b"abc").unwrap();
         std::fs::write(d.join("outside.bin"), b"x").unwrap();
         let root = d.join("inner");
-        assert!(resolve_inside(&root, Path::new("a.bin")).is_ok());
-        assert!(
-            resolve_inside(&root, Path::new("./x/../a.bin")).is_err(),
-            "x does not exist"
-        );
-        assert!(matches!(
-            resolve_inside(&root, Path::new("../outside.bin")),
-            Err(ConfineError::Outside { .. })
-        ));
-        assert!(matches!(
-            resolve_inside(&root, Path::new("/etc/passwd")),
-            Err(ConfineError::Absolute { .. })
-        ));
-        #[cfg(unix)]
-        {
-            std::os::unix::fs::symlink("../outside.bin", root.join("link.bin")).unwrap();
+        std::os::unix::fs::symlink("../outside.bin", root.join("link.bin")).unwrap();
+        std::os::unix::fs::symlink("a.bin", root.join("ok.bin")).unwrap();
+        std::os::unix::fs::symlink("../a.bin", root.join("sub/up.bin")).unwrap();
+        std::os::unix::fs::symlink("sub", root.join("subdir")).unwrap();
+        std::os::unix::fs::symlink("/etc", root.join("etc")).unwrap();
+        std::os::unix::fs::symlink("loop2", root.join("loop1")).unwrap();
+        std::os::unix::fs::symlink("loop1", root.join("loop2")).unwrap();
+        for r in RESOLVERS {
+            let f = Folder::open_with(&root, r).unwrap();
+            let read = |rel: &str| f.open_file(Path::new(rel)).and_then(|o| o.read_prefix(3));
+            for ok in ["a.bin", "./a.bin", "ok.bin", "sub/up.bin", "subdir/up.bin", "sub/../a.bin"] {
+                assert_eq!(read(ok).unwrap(), b"abc", "{r:?} {ok}");
+            }
+            let opened = f.open_file(Path::new("ok.bin")).unwrap();
+            assert_eq!(opened.path, std::fs::canonicalize(root.join("a.bin")).unwrap());
+            for out in ["../outside.bin", "link.bin", "etc/hostname", "sub/../../outside.bin", "../inner/a.bin"] {
+                assert!(matches!(read(out), Err(ConfineError::Outside { .. })), "{r:?} {out}: {:?}", read(out).err());
+            }
+            assert!(matches!(read("/etc/passwd"), Err(ConfineError::Absolute { .. })), "{r:?}");
+            assert!(matches!(read(""), Err(ConfineError::Empty)));
+            assert!(matches!(read("missing.bin"), Err(ConfineError::Io(e)) if e.kind() == std::io::ErrorKind::NotFound));
+            assert!(matches!(read("sub"), Err(ConfineError::NotRegular("a directory"))), "{r:?}");
+            assert!(matches!(read("loop1"), Err(ConfineError::Io(_))), "{r:?}");
             assert!(matches!(
-                resolve_inside(&root, Path::new("link.bin")),
-                Err(ConfineError::Outside { .. })
+                f.open_file(Path::new("a.bin")).unwrap().read_prefix(4),
+                Err(ConfineError::Short { wanted: 4, actual: 3 })
             ));
-            std::os::unix::fs::symlink("a.bin", root.join("ok.bin")).unwrap();
-            assert!(resolve_inside(&root, Path::new("ok.bin")).is_ok());
+            assert!(matches!(
+                f.open_file(Path::new("a.bin")).unwrap().read_bounded(2),
+                Err(ReadError::TooLarge { .. })
+            ));
         }
-        assert_eq!(read_prefix(&root.join("a.bin"), 2).unwrap(), b"ab");
-        assert!(matches!(
-            read_prefix(&root.join("a.bin"), 4),
-            Err(ConfineError::Short { wanted: 4, actual: 3 })
-        ));
-        assert!(matches!(
-            read_bounded(&root.join("a.bin"), 2),
-            Err(ReadError::TooLarge { .. })
-        ));
+        std::fs::remove_dir_all(&d).ok();
+    }
+
+    #[test]
+    fn fifos_are_refused_without_blocking() {
+        let d = temp("fifo");
+        let root = d.join("inner");
+        rustix::fs::mknodat(
+            rustix::fs::CWD,
+            &root.join("pipe"),
+            rustix::fs::FileType::Fifo,
+            rustix::fs::Mode::from_raw_mode(0o600),
+            0,
+        )
+        .unwrap();
+        for r in RESOLVERS {
+            let f = Folder::open_with(&root, r).unwrap();
+            assert!(matches!(
+                f.open_file(Path::new("pipe")),
+                Err(ConfineError::NotRegular("a FIFO"))
+            ));
+            assert!(matches!(
+                f.write_atomic(Path::new("pipe"), b"x"),
+                Err(ConfineError::NotReplaced("a FIFO"))
+            ));
+        }
         std::fs::remove_dir_all(&d).ok();
     }
 
     #[test]
     fn outputs_stay_inside() {
+        use std::os::unix::fs::{symlink, PermissionsExt};
         let d = temp("out");
         let root = d.join("inner");
-        assert_eq!(
-            resolve_output_inside(&root, Path::new("new.png")).unwrap(),
-            std::fs::canonicalize(&root).unwrap().join("new.png")
-        );
-        assert!(resolve_output_inside(&root, Path::new("../new.png")).is_err());
-        assert!(resolve_output_inside(&root, Path::new("/tmp/new.png")).is_err());
-        assert!(resolve_output_inside(&root, Path::new(".")).is_err());
-        assert!(resolve_output_inside(&root, Path::new("a/../b.png")).is_err());
-        assert!(resolve_output_inside(&root, Path::new("new/deeper/x.png")).is_ok());
-        #[cfg(unix)]
-        {
-            std::os::unix::fs::symlink("..", root.join("up")).unwrap();
-            std::os::unix::fs::symlink("../escape.png", root.join("link.png")).unwrap();
-            assert!(resolve_output_inside(&root, Path::new("up/x.png")).is_err());
-            assert!(resolve_output_inside(&root, Path::new("link.png")).is_err());
+        symlink("..", root.join("up")).unwrap();
+        symlink("../escape.png", root.join("link.png")).unwrap();
+        symlink("sub/t.png", root.join("inside.png")).unwrap();
+        symlink("sub/new.png", root.join("dangling.png")).unwrap();
+        std::fs::write(root.join("sub/t.png"), b"old").unwrap();
+        std::fs::set_permissions(root.join("sub/t.png"), std::fs::Permissions::from_mode(0o640)).unwrap();
+        for r in RESOLVERS {
+            let f = Folder::open_with(&root, r).unwrap();
+            let real = std::fs::canonicalize(&root).unwrap();
+            assert_eq!(f.write_atomic(Path::new("new.png"), b"n").unwrap(), real.join("new.png"));
+            assert_eq!(std::fs::read(root.join("new.png")).unwrap(), b"n");
+            for bad in ["../new.png", "a/../b.png", "up/x.png", "link.png", "."] {
+                assert!(
+                    matches!(f.write_atomic(Path::new(bad), b"x"), Err(ConfineError::Outside { .. })),
+                    "{r:?} {bad}"
+                );
+            }
+            assert!(matches!(
+                f.write_atomic(Path::new("/tmp/new.png"), b"x"),
+                Err(ConfineError::Absolute { .. })
+            ));
+            assert!(matches!(
+                f.write_atomic(Path::new("sub"), b"x"),
+                Err(ConfineError::NotReplaced("a directory"))
+            ));
+            // A missing folder is not created.
+            assert!(f.write_atomic(Path::new("missing/x.png"), b"x").is_err());
+            // A link inside is written through and stays a link; the
+            // target keeps its permissions.
+            f.write_atomic(Path::new("inside.png"), b"new").unwrap();
+            assert!(std::fs::symlink_metadata(root.join("inside.png")).unwrap().is_symlink());
+            assert_eq!(std::fs::read(root.join("sub/t.png")).unwrap(), b"new");
+            assert_eq!(
+                std::fs::metadata(root.join("sub/t.png")).unwrap().permissions().mode() & 0o777,
+                0o640
+            );
+            f.write_atomic(Path::new("dangling.png"), b"d").unwrap();
+            assert_eq!(std::fs::read(root.join("sub/new.png")).unwrap(), b"d");
+            std::fs::remove_file(root.join("sub/new.png")).unwrap();
+        }
+        assert!(!d.join("escape.png").exists() && !d.join("x.png").exists());
+        // Nothing but what was asked for is left (no temporary files).
+        let mut names: Vec<_> = std::fs::read_dir(&root)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .collect();
+        names.sort();
+        assert_eq!(names, ["dangling.png", "inside.png", "link.png", "new.png", "sub", "up"]);
+        std::fs::remove_dir_all(&d).ok();
+    }
+
+    /// The swap race against both resolvers (the loader's run is in
+    /// tests/inputs/confine_race.rs): a sub-folder exchanged with a symlink
+    /// out while files are opened and written beneath the folder.
+    #[test]
+    fn swapping_a_folder_for_a_symlink_out_never_escapes() {
+        use std::sync::atomic::{AtomicBool, Ordering};
+        let d = temp("race");
+        let root = d.join("inner");
+        std::fs::write(root.join("sub/f"), b"in").unwrap();
+        std::fs::create_dir_all(d.join("out")).unwrap();
+        std::fs::write(d.join("out/f"), b"out").unwrap();
+        std::os::unix::fs::symlink("../out", root.join("swap")).unwrap();
+        for r in RESOLVERS {
+            let f = Folder::open_with(&root, r).unwrap();
+            let stop = AtomicBool::new(false);
+            let (mut inside, mut refused) = (0, 0);
+            std::thread::scope(|s| {
+                s.spawn(|| {
+                    while !stop.load(Ordering::Relaxed) {
+                        rustix::fs::renameat_with(
+                            rustix::fs::CWD,
+                            &root.join("sub"),
+                            rustix::fs::CWD,
+                            &root.join("swap"),
+                            rustix::fs::RenameFlags::EXCHANGE,
+                        )
+                        .unwrap();
+                    }
+                });
+                for _ in 0..1000 {
+                    match f.open_file(Path::new("sub/f")).and_then(|o| o.read_prefix(2)) {
+                        Ok(b) => {
+                            assert_eq!(b, b"in", "{r:?} read outside");
+                            inside += 1;
+                        }
+                        Err(ConfineError::Outside { .. }) => refused += 1,
+                        Err(e) => panic!("{r:?}: {e}"),
+                    }
+                    match f.write_atomic(Path::new("sub/w"), b"w") {
+                        Ok(_) | Err(ConfineError::Outside { .. }) => {}
+                        Err(e) => panic!("{r:?}: {e}"),
+                    }
+                }
+                stop.store(true, Ordering::Relaxed);
+            });
+            assert!(inside > 0 && refused > 0, "{r:?}: {inside} inside, {refused} refused");
+            assert!(!d.join("out/w").exists(), "{r:?} wrote outside");
         }
         std::fs::remove_dir_all(&d).ok();
     }
@@ -326,5 +419,12 @@ mod tests {
             open_regular(Path::new("/")),
             Err(ConfineError::NotRegular("a directory"))
         ));
+        for r in RESOLVERS {
+            let f = Folder::open_with(Path::new("/dev"), r).unwrap();
+            assert!(matches!(
+                f.open_file(Path::new("zero")),
+                Err(ConfineError::NotRegular("a character device"))
+            ));
+        }
     }
 }

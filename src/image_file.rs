@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use crate::confine::{read_bounded, ConfineError, ReadError};
+use crate::confine::{open_regular, ConfineError, Opened, ReadError};
 
 #[derive(Debug, thiserror::Error)]
 pub enum ImageFileError {
@@ -62,11 +62,33 @@ pub fn decode_bounded(
     max: [u32; 2],
     max_alloc: u64,
 ) -> Result<image::DynamicImage, ImageFileError> {
+    let opened = open_regular(path).map_err(|e| refused(what, e.into()))?;
+    decode_opened(opened, what, max_bytes, max, max_alloc)
+}
+
+fn refused(what: &str, e: ReadError) -> ImageFileError {
+    match e {
+        ReadError::Confine(ConfineError::Io(source)) => ImageFileError::Read {
+            what: what.to_owned(),
+            source,
+        },
+        why => ImageFileError::Refused {
+            what: what.to_owned(),
+            why,
+        },
+    }
+}
+
+/// [`decode_bounded`] for a file already opened (beneath a style's folder).
+pub fn decode_opened(
+    opened: Opened,
+    what: &str,
+    max_bytes: u64,
+    max: [u32; 2],
+    max_alloc: u64,
+) -> Result<image::DynamicImage, ImageFileError> {
+    let bytes = opened.read_bounded(max_bytes).map_err(|e| refused(what, e))?;
     let what = || what.to_owned();
-    let bytes = read_bounded(path, max_bytes).map_err(|e| match e {
-        ReadError::Confine(ConfineError::Io(source)) => ImageFileError::Read { what: what(), source },
-        why => ImageFileError::Refused { what: what(), why },
-    })?;
     let reader = || {
         image::ImageReader::new(std::io::Cursor::new(&bytes))
             .with_guessed_format()

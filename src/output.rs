@@ -116,12 +116,18 @@ pub fn rename_into_place(written: &Path, path: &Path) -> std::io::Result<()> {
     std::fs::rename(written, target)
 }
 
-/// Encodes an RGBA image as PNG (8-bit, sRGB-encoded values) and writes it
-/// atomically.
-pub fn write_png(path: &Path, img: &image::RgbaImage) -> Result<(), WritePngError> {
+/// Encodes an RGBA image as PNG (8-bit, sRGB-encoded values).
+pub fn encode_png(img: &image::RgbaImage) -> Result<Vec<u8>, WritePngError> {
     let mut bytes = Vec::new();
     img.write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png)
         .map_err(WritePngError::Encode)?;
+    Ok(bytes)
+}
+
+/// Encodes an RGBA image as PNG (8-bit, sRGB-encoded values) and writes it
+/// atomically.
+pub fn write_png(path: &Path, img: &image::RgbaImage) -> Result<(), WritePngError> {
+    let bytes = encode_png(img)?;
     write_atomic(path, &bytes).map_err(|source| WritePngError::Write {
         path: path.to_owned(),
         source,

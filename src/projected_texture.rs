@@ -26,7 +26,8 @@ use std::sync::Arc;
 
 use glam::DVec3;
 
-use crate::image_file::{decode_bounded, ImageFileError};
+use crate::confine::Opened;
+use crate::image_file::{decode_bounded, decode_opened, ImageFileError};
 use crate::math::bounds::Obb;
 use crate::math::projector::Projector;
 
@@ -34,6 +35,7 @@ use crate::math::projector::Projector;
 /// before any pixel is decoded.
 pub const MAX_IMAGE_BYTES: u64 = 64 << 20;
 pub const MAX_IMAGE_SIZE: u32 = 8192;
+const MAX_DIMS: [u32; 2] = [MAX_IMAGE_SIZE, MAX_IMAGE_SIZE];
 /// What the decoder may allocate for one image.
 pub const MAX_IMAGE_ALLOC: u64 = 512 << 20;
 /// Repeats of the image across the projector's unit square.
@@ -59,14 +61,16 @@ impl TextureImage {
     /// limits above before any pixel is decoded.
     pub fn load(path: &Path) -> Result<Self, ImageFileError> {
         let what = format!("texture image {}", path.display());
-        let img = decode_bounded(
-            path,
-            &what,
-            MAX_IMAGE_BYTES,
-            [MAX_IMAGE_SIZE, MAX_IMAGE_SIZE],
-            MAX_IMAGE_ALLOC,
-        )?;
+        let img = decode_bounded(path, &what, MAX_IMAGE_BYTES, MAX_DIMS, MAX_IMAGE_ALLOC)?;
         Ok(Self::from_rgba(path, img.to_rgba8()))
+    }
+
+    /// [`Self::load`] for a file opened beneath a style's folder.
+    pub fn load_opened(opened: Opened) -> Result<Self, ImageFileError> {
+        let path = opened.path.clone();
+        let what = format!("texture image {}", path.display());
+        let img = decode_opened(opened, &what, MAX_IMAGE_BYTES, MAX_DIMS, MAX_IMAGE_ALLOC)?;
+        Ok(Self::from_rgba(&path, img.to_rgba8()))
     }
 
     pub fn from_rgba(path: &Path, img: image::RgbaImage) -> Self {
@@ -105,8 +109,8 @@ impl ProjectedTexture {
             return Err(format!("mix {mix} is out of range: expected 0 <= mix <= 1"));
         }
         let rel = PathBuf::from(image);
-        let path = crate::confine::resolve_inside(base, &rel).map_err(|e| format!("texture image {image:?} {e}"))?;
-        let loaded = TextureImage::load(&path).map_err(|e| e.full_message())?;
+        let opened = crate::confine::open_inside(base, &rel).map_err(|e| format!("texture image {image:?} {e}"))?;
+        let loaded = TextureImage::load_opened(opened).map_err(|e| e.full_message())?;
         Ok(Self {
             path: rel,
             image: Arc::new(loaded),

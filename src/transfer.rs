@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use crate::color_ramp::ColorRamp;
-use crate::image_file::{decode_bounded, ImageFileError};
+use crate::image_file::{decode_bounded, decode_opened, ImageFileError};
 
 /// Texels per layer unless the style says otherwise (the paper's figure).
 pub const DEFAULT_TEXELS: u32 = 128;
@@ -19,6 +19,7 @@ pub const DEFAULT_TEXELS: u32 = 128;
 pub const MAX_IMAGE_BYTES: u64 = 64 << 20;
 pub const MAX_IMAGE_WIDTH: u32 = 65_536;
 pub const MAX_IMAGE_HEIGHT: u32 = 4_096;
+const MAX_IMAGE_DIMS: [u32; 2] = [MAX_IMAGE_WIDTH, MAX_IMAGE_HEIGHT];
 /// What the decoder may allocate for one transfer image.
 pub const MAX_IMAGE_ALLOC: u64 = 512 << 20;
 
@@ -96,17 +97,31 @@ impl TransferFn {
     /// against the limits above before any pixel is decoded.
     pub fn from_image(path: &Path) -> Result<Self, ImageFileError> {
         let what = format!("transfer image {}", path.display());
-        let img = decode_bounded(
-            path,
-            &what,
-            MAX_IMAGE_BYTES,
-            [MAX_IMAGE_WIDTH, MAX_IMAGE_HEIGHT],
-            MAX_IMAGE_ALLOC,
-        )?;
+        let img = decode_bounded(path, &what, MAX_IMAGE_BYTES, MAX_IMAGE_DIMS, MAX_IMAGE_ALLOC)?;
+        Self::from_decoded(path, &what, &img)
+    }
+
+    /// A transfer image a style names: `rel` opened beneath the style's
+    /// folder `base` (see `confine::Folder`), then read as
+    /// [`Self::from_image`] does. Errors are whole messages.
+    pub fn from_image_inside(base: &Path, rel: &Path) -> Result<Self, String> {
+        let opened = crate::confine::open_inside(base, rel)
+            .map_err(|e| format!("transfer image {:?} {e}", rel.display().to_string()))?;
+        let path = opened.path.clone();
+        let what = format!("transfer image {}", path.display());
+        decode_opened(opened, &what, MAX_IMAGE_BYTES, MAX_IMAGE_DIMS, MAX_IMAGE_ALLOC)
+            .and_then(|img| Self::from_decoded(&path, &what, &img))
+            .map_err(|e| e.full_message())
+    }
+
+    fn from_decoded(path: &Path, what: &str, img: &image::DynamicImage) -> Result<Self, ImageFileError> {
         let luma = img.to_luma32f();
         let (w, h) = luma.dimensions();
         if w < 2 {
-            return Err(ImageFileError::Narrow { what, width: w });
+            return Err(ImageFileError::Narrow {
+                what: what.to_owned(),
+                width: w,
+            });
         }
         let samples = (0..w)
             .map(|x| (0..h).map(|y| luma.get_pixel(x, y).0[0] as f64).sum::<f64>() / h as f64)

@@ -686,6 +686,13 @@ impl Session {
     /// Saves the edited style as JSON, atomically (temporary file, fsync,
     /// rename).
     pub fn save_style(&self, path: &Path) -> Result<()> {
+        let text = self.style_text(path);
+        crate::output::write_atomic(path, text.as_bytes()).with_context(|| format!("cannot write {}", path.display()))
+    }
+
+    /// The edited style as JSON for a file at `path`: its transfer and
+    /// texture images named relative to `path`'s folder where they lie in it.
+    pub fn style_text(&self, path: &Path) -> String {
         let mut style = self.edited_style();
         // Transfer images are read relative to the style, inside its folder.
         let dir = path.parent().unwrap_or(Path::new(""));
@@ -698,8 +705,7 @@ impl Session {
                 *t = Arc::new(t.relative_to(dir));
             }
         }
-        let text = style.to_json_text();
-        crate::output::write_atomic(path, text.as_bytes()).with_context(|| format!("cannot write {}", path.display()))
+        style.to_json_text()
     }
 
     /// Renders the final frames (as `app::render` does) and shuts the device

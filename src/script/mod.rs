@@ -55,13 +55,13 @@
 //! `script.json: events[3] (mouse_move): missing field `y``; the file
 //! format itself is [`format`].
 
-use std::path::{Path, PathBuf};
+use std::path::{Component, Path, PathBuf};
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use serde_json::Value;
 
 use crate::camera::Orbit;
-use crate::confine::IoCause;
+use crate::confine::{ConfineError, Folder, IoCause};
 use crate::interact::{overlay, Event, Session};
 use crate::style::values::{parse, Obj};
 
@@ -167,28 +167,78 @@ impl Script {
     }
 }
 
-/// Where a script's output file goes: relative paths are taken from the
-/// folder of `out`.
-pub fn output_path(out: &Path, rel: &Path) -> Result<PathBuf> {
-    let dir = out.parent().filter(|p| !p.as_os_str().is_empty());
-    crate::confine::resolve_output_inside(dir.unwrap_or(Path::new(".")), rel)
-        .map_err(|e| anyhow::anyhow!("output path {:?} {e}", rel.display().to_string()))?;
-    Ok(dir.map_or_else(|| rel.to_owned(), |d| d.join(rel)))
+/// The folder a script's outputs go in: that of `out`, held open so that
+/// each output is written beneath it (see `confine::Folder`).
+pub struct OutputFolder {
+    folder: Folder,
+    /// `out`'s folder as given, for the paths reported.
+    dir: PathBuf,
+    stem: String,
 }
 
-/// The default name of the `n`-th screenshot (1-based): `STEM-n.png`
-/// beside `out`.
-pub fn screenshot_path(out: &Path, n: usize) -> Result<PathBuf> {
-    let stem = out
-        .file_stem()
-        .map_or_else(|| "projtex".into(), |s| s.to_string_lossy().into_owned());
-    output_path(out, Path::new(&format!("{stem}-{n}.png")))
+impl OutputFolder {
+    pub fn open(out: &Path) -> Result<Self> {
+        let dir = out.parent().unwrap_or(Path::new("")).to_owned();
+        let folder = Folder::open(&dir).with_context(|| format!("the folder of {}", out.display()))?;
+        let stem = out
+            .file_stem()
+            .map_or_else(|| "projtex".into(), |s| s.to_string_lossy().into_owned());
+        Ok(Self { folder, dir, stem })
+    }
+
+    /// Where `rel` goes (as reported), checked without writing: a name
+    /// that would leave the folder is refused here.
+    pub fn path(&self, rel: &Path) -> Result<PathBuf> {
+        check_output(rel).map_err(|e| self.refused(rel, &e))?;
+        Ok(self.dir.join(rel))
+    }
+
+    /// The default name of the `n`-th screenshot (1-based): `STEM-n.png`.
+    pub fn screenshot_name(&self, n: usize) -> PathBuf {
+        PathBuf::from(format!("{}-{n}.png", self.stem))
+    }
+
+    /// Writes `bytes` to `rel` atomically beneath the folder.
+    pub fn write(&self, rel: &Path, bytes: &[u8]) -> Result<PathBuf> {
+        self.folder
+            .write_atomic(rel, bytes)
+            .map_err(|e| self.refused(rel, &e))?;
+        Ok(self.dir.join(rel))
+    }
+
+    fn refused(&self, rel: &Path, e: &ConfineError) -> anyhow::Error {
+        let root = self.folder.path().to_owned();
+        let e = match e {
+            ConfineError::Outside { .. } => ConfineError::Outside { root }.to_string(),
+            ConfineError::Absolute { .. } => ConfineError::Absolute { root }.to_string(),
+            e => e.to_string(),
+        };
+        anyhow::anyhow!("output path {:?} {e}", rel.display().to_string())
+    }
+}
+
+/// The checks on an output's name that need no file system: relative,
+/// without `..`, naming a file.
+fn check_output(rel: &Path) -> Result<(), ConfineError> {
+    if rel.as_os_str().is_empty() {
+        return Err(ConfineError::Empty);
+    }
+    if rel.has_root() {
+        return Err(ConfineError::Absolute { root: PathBuf::new() });
+    }
+    let ok = rel.components().all(|c| matches!(c, Component::Normal(_) | Component::CurDir))
+        && matches!(rel.components().next_back(), Some(Component::Normal(_)));
+    if !ok {
+        return Err(ConfineError::Outside { root: PathBuf::new() });
+    }
+    Ok(())
 }
 
 /// Replays a script through `session.handle`, writing its screenshots and
 /// styles; `out` is the final image's path (relative outputs go beside it).
 pub fn run(session: &mut Session, script: &Script, out: &Path) -> Result<ScriptOutput> {
     let mut written = ScriptOutput::default();
+    let folder = OutputFolder::open(out)?;
     for s in &script.steps {
         let fail = |e: anyhow::Error| anyhow::anyhow!("{}: events[{}] ({}): {e:#}", script.file, s.index, s.kind);
         match &s.action {
@@ -198,24 +248,23 @@ pub fn run(session: &mut Session, script: &Script, out: &Path) -> Result<ScriptO
                 }
             }
             Action::Screenshot { path, overlay: draw } => {
-                let p = match path {
-                    Some(p) => output_path(out, p),
-                    None => screenshot_path(out, written.screenshots.len() + 1),
-                }
-                .map_err(fail)?;
+                let rel = path
+                    .clone()
+                    .unwrap_or_else(|| folder.screenshot_name(written.screenshots.len() + 1));
+                folder.path(&rel).map_err(fail)?;
                 let mut img = session.screenshot().map_err(fail)?;
                 if *draw {
                     if let Some(t) = session.last_trace() {
                         overlay::draw_trace(&mut img, t);
                     }
                 }
-                crate::output::write_png(&p, &img).map_err(|e| fail(e.into()))?;
-                written.screenshots.push(p);
+                let png = crate::output::encode_png(&img).map_err(|e| fail(e.into()))?;
+                written.screenshots.push(folder.write(&rel, &png).map_err(fail)?);
             }
-            Action::SaveStyle(path) => {
-                let p = output_path(out, path).map_err(fail)?;
-                session.save_style(&p).map_err(fail)?;
-                written.styles.push(p);
+            Action::SaveStyle(rel) => {
+                let p = folder.path(rel).map_err(fail)?;
+                let text = session.style_text(&p);
+                written.styles.push(folder.write(rel, text.as_bytes()).map_err(fail)?);
             }
         }
     }
@@ -429,22 +478,20 @@ mod tests {
 
     #[test]
     fn output_paths_are_relative_to_the_out_folder() {
-        let out = Path::new("docs/shot.png");
-        assert_eq!(
-            output_path(out, Path::new("a.png")).unwrap(),
-            PathBuf::from("docs/a.png")
-        );
-        assert_eq!(
-            output_path(Path::new("shot.png"), Path::new("a.png")).unwrap(),
-            PathBuf::from("a.png")
-        );
-        assert_eq!(screenshot_path(out, 2).unwrap(), PathBuf::from("docs/shot-2.png"));
+        let dir = std::env::temp_dir().join(format!("projtex-script-out-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let folder = OutputFolder::open(&dir.join("shot.png")).unwrap();
+        assert_eq!(folder.path(Path::new("a.png")).unwrap(), dir.join("a.png"));
+        assert_eq!(folder.screenshot_name(2), PathBuf::from("shot-2.png"));
+        let here = OutputFolder::open(Path::new("shot.png")).unwrap();
+        assert_eq!(here.path(Path::new("a.png")).unwrap(), PathBuf::from("a.png"));
         for bad in ["/tmp/a.png", "../a.png", "sub/../../a.png"] {
-            let e = output_path(out, Path::new(bad)).unwrap_err().to_string();
+            let e = folder.path(Path::new(bad)).unwrap_err().to_string();
             assert!(
                 e.contains(bad) && (e.contains("absolute") || e.contains("outside")),
                 "{e}"
             );
         }
+        std::fs::remove_dir_all(&dir).ok();
     }
 }

@@ -465,9 +465,7 @@ impl TransferEntry {
         let rel = PathBuf::from(t.image.unwrap_or_default());
         // Confined to the style's folder: a style someone sent must not
         // read other files (see src/confine.rs).
-        let path = crate::confine::resolve_inside(base, &rel)
-            .map_err(|e| FormatError::new("image", format!("transfer image {:?} {e}", rel.display().to_string())))?;
-        TransferFn::from_image(&path).map_err(|e| FormatError::new("image", e.full_message()))
+        TransferFn::from_image_inside(base, &rel).map_err(|m| FormatError::new("image", m))
     }
 }
 

@@ -8,6 +8,7 @@
 mod common;
 
 mod cli;
+mod confine_race;
 mod fuzz_smoke;
 mod hostile_inputs;
 mod script_cli;

@@ -53,6 +53,7 @@ impl Compressed {
     pub fn decode(&self, root: &gltf_json::Root, buffers: &[Vec<u8>], what: &str) -> Result<Decoded, Problem> {
         let at = format!("{what}.extensions.{NAME}");
         let bytes = super::checks::view_bytes(root, buffers, self.view, &format!("{at}.bufferView"))?;
+        check_header(bytes, &at)?;
         let mesh = ffi::Mesh::decode(bytes).map_err(|e| Problem::Malformed(format!("{at}: Draco: {e}")))?;
         // Exporters' accessor counts are what the encoder was given; the
         // decoder may split or merge points, so the decoded counts are only
@@ -81,6 +82,59 @@ impl Compressed {
             indices: mesh.faces(),
         })
     }
+}
+
+/// Triangles per byte of a Draco stream beyond which it is refused before
+/// decoding. The decoder allocates about 32 bytes per declared triangle
+/// before it reads a symbol, and an edgebreaker stream of 30 bytes can
+/// declare a billion; the gearbox's streams carry at most 0.7 per byte,
+/// and a perfectly regular grid compresses to a few dozen.
+pub const MAX_FACES_PER_BYTE: u64 = 256;
+
+/// Attribute connectivity sets (one per attribute with seams) a stream
+/// may declare; each costs a corner table of 12 bytes per triangle.
+pub const MAX_ATTRIBUTE_SETS: u64 = 32;
+
+/// Reads the stream's header and connectivity header and holds the counts
+/// the decoder allocates from to the named limits, before the decoder runs.
+fn check_header(bytes: &[u8], at: &str) -> Result<(), Problem> {
+    let h = super::draco_header::read(bytes).map_err(|e| Problem::Malformed(format!("{at}: Draco: {e}")))?;
+    if h.encoder_type != 1 {
+        return Err(Problem::Malformed(format!(
+            "{at}: Draco: the stream is a point cloud, not a triangle mesh"
+        )));
+    }
+    let checks = super::checks::limit(
+        format!("{at}: the Draco header declares {} triangles", h.faces),
+        h.faces,
+        super::checks::MAX_TRIANGLES,
+    )
+    .and_then(|()| {
+        super::checks::limit(
+            format!("{at}: the Draco header declares up to {} points", h.max_points),
+            h.max_points,
+            super::checks::MAX_VERTICES,
+        )
+    })
+    .and_then(|()| {
+        super::checks::limit(
+            format!("{at}: the Draco header declares {} attribute connectivity sets", h.attribute_data),
+            u64::from(h.attribute_data),
+            MAX_ATTRIBUTE_SETS,
+        )
+    });
+    checks?;
+    let len = bytes.len() as u64;
+    if h.faces > MAX_FACES_PER_BYTE.saturating_mul(len) {
+        return Err(Problem::Limit {
+            what: format!(
+                "{at}: the Draco header declares {} triangles in a stream of {len} bytes, more than {MAX_FACES_PER_BYTE} per byte",
+                h.faces
+            ),
+            limit: MAX_FACES_PER_BYTE.saturating_mul(len),
+        });
+    }
+    Ok(())
 }
 
 /// The POSITION accessor's count of a Draco primitive: the vertex count

@@ -18,6 +18,7 @@ mod accessors;
 mod checks;
 mod container;
 mod draco;
+mod draco_header;
 mod instancing;
 mod uris;
 mod walk;

@@ -12,17 +12,27 @@ use base64::Engine as _;
 
 use super::checks::MAX_BUFFER_BYTES;
 use super::Problem;
-use crate::confine::{self, ConfineError};
+use crate::confine::{ConfineError, Folder};
 
 pub fn load_buffers(root: &gltf_json::Root, base: &Path, bin: Option<&[u8]>) -> Result<Vec<Vec<u8>>, Problem> {
+    // The model's folder, opened once when a buffer is a file: every
+    // buffer is opened beneath this handle, so swapping a sub-folder for a
+    // symlink while the model loads cannot redirect a read.
+    let folder = std::cell::OnceCell::new();
     root.buffers
         .iter()
         .enumerate()
-        .map(|(k, b)| load_buffer(k, b, base, bin))
+        .map(|(k, b)| load_buffer(k, b, base, &folder, bin))
         .collect()
 }
 
-fn load_buffer(k: usize, buffer: &gltf_json::Buffer, base: &Path, bin: Option<&[u8]>) -> Result<Vec<u8>, Problem> {
+fn load_buffer(
+    k: usize,
+    buffer: &gltf_json::Buffer,
+    base: &Path,
+    folder: &std::cell::OnceCell<Folder>,
+    bin: Option<&[u8]>,
+) -> Result<Vec<u8>, Problem> {
     let len = buffer.byte_length.0;
     if len > MAX_BUFFER_BYTES {
         return Err(Problem::Limit {
@@ -67,8 +77,17 @@ fn load_buffer(k: usize, buffer: &gltf_json::Buffer, base: &Path, bin: Option<&[
         },
         e => at(confine_message(e)),
     };
-    let real = confine::resolve_inside(base, Path::new(&path)).map_err(refused)?;
-    confine::read_prefix(&real, len).map_err(refused)
+    let folder = match folder.get() {
+        Some(f) => f,
+        None => {
+            let f = Folder::open(base).map_err(refused)?;
+            folder.get_or_init(|| f)
+        }
+    };
+    folder
+        .open_file(Path::new(&path))
+        .and_then(|f| f.read_prefix(len))
+        .map_err(refused)
 }
 
 fn confine_message(e: ConfineError) -> String {
