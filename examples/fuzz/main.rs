@@ -1,17 +1,22 @@
 //! Mutation fuzzing of everything projtex reads from files someone sent:
-//! glTF models (with their buffers), style files (with a transfer image)
-//! and interaction scripts. Runs on stable Rust; each case runs in a child
-//! process with a time limit and an address-space cap.
+//! glTF models (with their buffers), the gearbox's Draco streams, style
+//! files (with a transfer image) and interaction scripts. Runs on stable
+//! Rust; each case runs in a child process with a time limit and an
+//! address-space cap. `--kind session` fuzzes the interactive session
+//! instead: random event sequences in this process, on lavapipe with the
+//! validation layer on (see `session.rs`).
 //!
 //! ```sh
 //! cargo run --release --example fuzz -- --seconds 600 --kind model
-//! cargo run --release --example fuzz -- --count 200        # every kind
+//! cargo run --release --example fuzz -- --count 200        # every file kind
+//! cargo run --release --example fuzz -- --kind session --seconds 600
 //! ```
 //!
 //! Failing cases are kept under `target/fuzz-failures/KIND-SEED-INDEX/`,
 //! and `--kind K --seed S --index I --count 1` replays one.
 
 mod engine;
+mod session;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
@@ -29,7 +34,7 @@ struct Args {
     /// Cases per input kind (default 1000 when --seconds is not given).
     #[arg(long)]
     count: Option<u64>,
-    /// model, style or script; every kind when left out.
+    /// model, draco, style, script or session; every file kind when left out.
     #[arg(long)]
     kind: Option<String>,
     /// Base seed of the mutations (default: from the clock, printed).
@@ -73,21 +78,24 @@ fn main() -> ExitCode {
     if models.is_none() {
         eprintln!("shared models not found: fuzzing the built-in test model only");
     }
-    let kinds: Vec<Kind> = match &a.kind {
-        Some(k) => match Kind::parse(k) {
-            Some(k) => vec![k],
-            None => {
-                eprintln!("unknown --kind {k}: expected model, style or script");
-                return ExitCode::FAILURE;
-            }
-        },
-        None => Kind::ALL.to_vec(),
-    };
     let seed = a.seed.unwrap_or_else(|| {
         std::time::SystemTime::now()
             .duration_since(std::time::UNIX_EPOCH)
             .map_or(1, |d| d.as_nanos() as u64)
     });
+    if a.kind.as_deref() == Some("session") {
+        return fuzz_sessions(&a, seed, &repo);
+    }
+    let kinds: Vec<Kind> = match &a.kind {
+        Some(k) => match Kind::parse(k) {
+            Some(k) => vec![k],
+            None => {
+                eprintln!("unknown --kind {k}: expected model, draco, style, script or session");
+                return ExitCode::FAILURE;
+            }
+        },
+        None => Kind::ALL.to_vec(),
+    };
     let exe = std::env::current_exe().expect("the fuzzer knows its own path");
     let work = std::env::temp_dir().join(format!("projtex-fuzz-{}", std::process::id()));
     let keep = repo.join("target/fuzz-failures");
@@ -140,5 +148,51 @@ fn main() -> ExitCode {
         ExitCode::FAILURE
     } else {
         ExitCode::SUCCESS
+    }
+}
+
+/// `--kind session`: cases of [`session::random_script`] until the time or
+/// the count is spent, each checked for its properties.
+fn fuzz_sessions(a: &Args, seed: u64, repo: &Path) -> ExitCode {
+    let work = std::env::temp_dir().join(format!("projtex-fuzz-session-{}", std::process::id()));
+    let keep = repo.join("target/fuzz-failures");
+    let fuzzer = match session::Fuzzer::new(&work) {
+        Ok(f) => f,
+        Err(e) => {
+            eprintln!("cannot start a validated device: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    let count = a.count.or(if a.seconds.is_none() { Some(100) } else { None });
+    let deadline = a.seconds.map(|s| std::time::Instant::now() + Duration::from_secs(s));
+    let start = std::time::Instant::now();
+    println!("seed {seed}");
+    let mut report = session::Report::default();
+    let mut index = a.index;
+    loop {
+        if count.is_some_and(|c| index - a.index >= c) || deadline.is_some_and(|d| std::time::Instant::now() >= d) {
+            break;
+        }
+        fuzzer.run_case(seed, index, 40, &keep, &mut report);
+        index += 1;
+    }
+    let secs = start.elapsed().as_secs_f64();
+    println!(
+        "session: {} cases, {} events ({} refused by the session), {} undo steps taken back, in {secs:.1} s ({:.1} cases/s), {} failure(s)",
+        report.cases,
+        report.events,
+        report.refused,
+        report.undone,
+        report.cases as f64 / secs.max(1e-9),
+        report.failures.len()
+    );
+    for f in &report.failures {
+        println!("  {f}");
+    }
+    let _ = std::fs::remove_dir_all(&work);
+    if report.failures.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
     }
 }

@@ -33,6 +33,10 @@ fn run(kind: Kind, count: u64) {
     let repo = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let models = common::models_dir();
     let seeds = engine::seeds(kind, &repo, models.as_deref());
+    if seeds.is_empty() && kind == Kind::Draco && std::env::var_os("CI").is_none() {
+        eprintln!("skipped: the shared models are missing (set PROJTEX_MODELS)");
+        return;
+    }
     assert!(!seeds.is_empty(), "no {} seeds", kind.name());
     let exe = std::env::current_exe().unwrap();
     let args = common::self_test_args(module_path!(), "fuzz_child");
@@ -72,6 +76,13 @@ fn run(kind: Kind, count: u64) {
 #[test]
 fn fuzz_models_bounded() {
     run(Kind::Model, 200);
+}
+
+/// Mutated Draco streams of the gearbox: the header reader and the limits
+/// before the decoder, and the decoder under the memory cap.
+#[test]
+fn fuzz_draco_bounded() {
+    run(Kind::Draco, 200);
 }
 
 #[test]

@@ -7,6 +7,7 @@
 #[path = "../common/mod.rs"]
 mod common;
 
+mod fuzz;
 mod interaction;
 mod scene_settings;
 mod soak;
