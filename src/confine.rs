@@ -250,18 +250,43 @@ mod tests {
         for r in RESOLVERS {
             let f = Folder::open_with(&root, r).unwrap();
             let read = |rel: &str| f.open_file(Path::new(rel)).and_then(|o| o.read_prefix(3));
-            for ok in ["a.bin", "./a.bin", "ok.bin", "sub/up.bin", "subdir/up.bin", "sub/../a.bin"] {
+            for ok in [
+                "a.bin",
+                "./a.bin",
+                "ok.bin",
+                "sub/up.bin",
+                "subdir/up.bin",
+                "sub/../a.bin",
+            ] {
                 assert_eq!(read(ok).unwrap(), b"abc", "{r:?} {ok}");
             }
             let opened = f.open_file(Path::new("ok.bin")).unwrap();
             assert_eq!(opened.path, std::fs::canonicalize(root.join("a.bin")).unwrap());
-            for out in ["../outside.bin", "link.bin", "etc/hostname", "sub/../../outside.bin", "../inner/a.bin"] {
-                assert!(matches!(read(out), Err(ConfineError::Outside { .. })), "{r:?} {out}: {:?}", read(out).err());
+            for out in [
+                "../outside.bin",
+                "link.bin",
+                "etc/hostname",
+                "sub/../../outside.bin",
+                "../inner/a.bin",
+            ] {
+                assert!(
+                    matches!(read(out), Err(ConfineError::Outside { .. })),
+                    "{r:?} {out}: {:?}",
+                    read(out).err()
+                );
             }
-            assert!(matches!(read("/etc/passwd"), Err(ConfineError::Absolute { .. })), "{r:?}");
+            assert!(
+                matches!(read("/etc/passwd"), Err(ConfineError::Absolute { .. })),
+                "{r:?}"
+            );
             assert!(matches!(read(""), Err(ConfineError::Empty)));
-            assert!(matches!(read("missing.bin"), Err(ConfineError::Io(e)) if e.kind() == std::io::ErrorKind::NotFound));
-            assert!(matches!(read("sub"), Err(ConfineError::NotRegular("a directory"))), "{r:?}");
+            assert!(
+                matches!(read("missing.bin"), Err(ConfineError::Io(e)) if e.kind() == std::io::ErrorKind::NotFound)
+            );
+            assert!(
+                matches!(read("sub"), Err(ConfineError::NotRegular("a directory"))),
+                "{r:?}"
+            );
             assert!(matches!(read("loop1"), Err(ConfineError::Io(_))), "{r:?}");
             assert!(matches!(
                 f.open_file(Path::new("a.bin")).unwrap().read_prefix(4),
@@ -315,7 +340,10 @@ mod tests {
         for r in RESOLVERS {
             let f = Folder::open_with(&root, r).unwrap();
             let real = std::fs::canonicalize(&root).unwrap();
-            assert_eq!(f.write_atomic(Path::new("new.png"), b"n").unwrap(), real.join("new.png"));
+            assert_eq!(
+                f.write_atomic(Path::new("new.png"), b"n").unwrap(),
+                real.join("new.png")
+            );
             assert_eq!(std::fs::read(root.join("new.png")).unwrap(), b"n");
             for bad in ["../new.png", "a/../b.png", "up/x.png", "link.png", "."] {
                 assert!(
@@ -353,7 +381,10 @@ mod tests {
             .map(|e| e.unwrap().file_name().into_string().unwrap())
             .collect();
         names.sort();
-        assert_eq!(names, ["dangling.png", "inside.png", "link.png", "new.png", "sub", "up"]);
+        assert_eq!(
+            names,
+            ["dangling.png", "inside.png", "link.png", "new.png", "sub", "up"]
+        );
         std::fs::remove_dir_all(&d).ok();
     }
 

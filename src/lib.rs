@@ -30,6 +30,7 @@
 pub mod color_ramp;
 pub mod confine;
 pub mod gpu;
+pub mod host_memory;
 pub mod math;
 pub mod shaders;
 pub mod shading;

@@ -175,13 +175,20 @@ fn draco_seeds(dir: &Path) -> Vec<Seed> {
         return Vec::new();
     };
     let mut out = Vec::new();
-    let prims = j["meshes"].as_array().into_iter().flatten().flat_map(|m| m["primitives"].as_array().into_iter().flatten());
+    let prims = j["meshes"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .flat_map(|m| m["primitives"].as_array().into_iter().flatten());
     for prim in prims {
         let ext = &prim["extensions"]["KHR_draco_mesh_compression"];
         let Some(view) = ext["bufferView"].as_u64().map(|v| &j["bufferViews"][v as usize]) else {
             continue;
         };
-        let (off, len) = (view["byteOffset"].as_u64().unwrap_or(0) as usize, view["byteLength"].as_u64().unwrap_or(0) as usize);
+        let (off, len) = (
+            view["byteOffset"].as_u64().unwrap_or(0) as usize,
+            view["byteLength"].as_u64().unwrap_or(0) as usize,
+        );
         let Some(stream) = bin.get(off..off + len) else {
             continue;
         };

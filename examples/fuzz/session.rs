@@ -93,9 +93,10 @@ impl Fuzzer {
         let _ = std::fs::create_dir_all(keep);
         let file = keep.join(format!("session-{seed}-{index}.json"));
         let _ = std::fs::write(&file, serde_json::to_vec_pretty(&script).unwrap_or_default());
-        report
-            .failures
-            .push(format!("case {index} (seed {seed}): {why}\n  kept as {}", file.display()));
+        report.failures.push(format!(
+            "case {index} (seed {seed}): {why}\n  kept as {}",
+            file.display()
+        ));
     }
 
     fn check(&self, script: &Value, report: &mut Report) -> Result<(), String> {
@@ -226,7 +227,10 @@ pub fn random_script(seed: u64, index: u64, n: usize) -> Value {
         }
     };
     let modifiers = |rng: &mut fastrand::Rng| -> Vec<&'static str> {
-        ["shift", "ctrl", "alt"].into_iter().filter(|_| rng.u32(0..4) == 0).collect()
+        ["shift", "ctrl", "alt"]
+            .into_iter()
+            .filter(|_| rng.u32(0..4) == 0)
+            .collect()
     };
     let button = |rng: &mut fastrand::Rng| pick(rng, &["left", "left", "left", "middle", "right"]);
     let mut events = Vec::new();
@@ -255,21 +259,31 @@ pub fn random_script(seed: u64, index: u64, n: usize) -> Value {
                        "delta": pick(&mut rng, &[1.0, -1.0, 3.0, -3.0, 40.0, -40.0, 0.25])})
             }
             8..=9 => {
-                let keys = ["a", "s", "d", "p", "b", "c", "l", "f", "o", "1", "4", "9", "z", "y", "escape", "enter", "delete"];
+                let keys = [
+                    "a", "s", "d", "p", "b", "c", "l", "f", "o", "1", "4", "9", "z", "y", "escape", "enter", "delete",
+                ];
                 let key = keys[rng.usize(..keys.len())];
                 let m: Vec<&str> = if matches!(key, "z" | "y") && rng.bool() {
-                    if rng.bool() { vec!["ctrl"] } else { vec!["ctrl", "shift"] }
+                    if rng.bool() {
+                        vec!["ctrl"]
+                    } else {
+                        vec!["ctrl", "shift"]
+                    }
                 } else {
                     modifiers(&mut rng)
                 };
                 json!({"type": "key", "key": key, "modifiers": m})
             }
-            10..=12 => json!({"type": "set"}).as_object().cloned().map(|mut o| {
-                for (k, v) in random_patch(&mut rng) {
-                    o.insert(k, v);
-                }
-                Value::Object(o)
-            }).unwrap_or_default(),
+            10..=12 => json!({"type": "set"})
+                .as_object()
+                .cloned()
+                .map(|mut o| {
+                    for (k, v) in random_patch(&mut rng) {
+                        o.insert(k, v);
+                    }
+                    Value::Object(o)
+                })
+                .unwrap_or_default(),
             13 => {
                 let ids: Vec<u32> = (0..rng.usize(0..4)).map(|_| rng.u32(0..objects + 2)).collect();
                 let mut e = json!({"type": "select", "ids": ids});
@@ -322,7 +336,9 @@ fn random_patch(rng: &mut fastrand::Rng) -> Vec<(String, Value)> {
         if rng.u32(0..4) == 0 {
             let p = match rng.u32(0..4) {
                 0 => json!({"scale": pick(rng, &[0.5, 1.0, 1.02, 3.0, 0.0])}),
-                1 => json!({"direction": pick(rng, &[[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [1e-9, 0.0, 0.0], [0.0, 0.0, 0.0]])}),
+                1 => {
+                    json!({"direction": pick(rng, &[[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [1e-9, 0.0, 0.0], [0.0, 0.0, 0.0]])})
+                }
                 2 => json!({"anchor": [rng.f64() - 0.5, rng.f64() - 0.5, 1e6 * (rng.f64() - 0.5)]}),
                 _ => json!({"direction": pick(rng, &["oobb", "aabb", "diameter"])}),
             };
@@ -337,7 +353,10 @@ fn random_patch(rng: &mut fastrand::Rng) -> Vec<(String, Value)> {
             out.push(("transfer".into(), t));
         }
         if rng.u32(0..6) == 0 {
-            out.push(("shading".into(), pick(rng, &["gradient", "phong", "gooch", "cel"]).into()));
+            out.push((
+                "shading".into(),
+                pick(rng, &["gradient", "phong", "gooch", "cel"]).into(),
+            ));
         }
     }
     out

@@ -315,8 +315,13 @@ impl Folder {
                 }
                 continue;
             }
-            let fd = rustix::fs::openat(here, c.as_os_str(), OFlags::PATH | OFlags::NOFOLLOW | OFlags::CLOEXEC, Mode::empty())
-                .map_err(io)?;
+            let fd = rustix::fs::openat(
+                here,
+                c.as_os_str(),
+                OFlags::PATH | OFlags::NOFOLLOW | OFlags::CLOEXEC,
+                Mode::empty(),
+            )
+            .map_err(io)?;
             let st = rustix::fs::fstat(&fd).map_err(io)?;
             let kind = rustix::fs::FileType::from_raw_mode(st.st_mode);
             if kind == rustix::fs::FileType::Symlink {
@@ -330,7 +335,9 @@ impl Folder {
                 continue;
             }
             if pending.is_empty() {
-                if flags.contains(OFlags::PATH) && (!flags.contains(OFlags::DIRECTORY) || kind == rustix::fs::FileType::Directory) {
+                if flags.contains(OFlags::PATH)
+                    && (!flags.contains(OFlags::DIRECTORY) || kind == rustix::fs::FileType::Directory)
+                {
                     return Ok(fd);
                 }
                 if flags.contains(OFlags::DIRECTORY) && kind != rustix::fs::FileType::Directory {

@@ -76,6 +76,7 @@ impl CommandContext {
                 .raw
                 .end_command_buffer(self.cmd)
                 .call("vkEndCommandBuffer")?;
+            fault::check("vkQueueSubmit")?;
             self.device
                 .raw
                 .queue_submit(self.device.queue, &submit, self.fence.raw)

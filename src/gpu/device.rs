@@ -37,6 +37,9 @@ pub struct Device {
     /// Whether `shaderDrawParameters` (gl_BaseInstance, gl_DrawID) is on,
     /// which the renderer's indirect draws read.
     pub shader_draw_parameters: bool,
+    /// VK_EXT_memory_budget is enabled: [`Device::memory_budget`] asks the
+    /// driver.
+    pub(super) memory_budget_ext: bool,
     allocator: ManuallyDrop<Mutex<Allocator>>,
     debug: Option<ash::ext::debug_utils::Device>,
     pub(super) lifetimes: super::lifetime::Lifetimes,
@@ -268,6 +271,11 @@ impl Device {
         if profiling.calibrated_timestamps {
             extensions.push(ash::ext::calibrated_timestamps::NAME.as_ptr());
         }
+        // A query only: what is free is asked before large allocations.
+        let memory_budget_ext = has_device_extension(&instance, c.physical, ash::ext::memory_budget::NAME);
+        if memory_budget_ext {
+            extensions.push(ash::ext::memory_budget::NAME.as_ptr());
+        }
         let mut v11 = vk::PhysicalDeviceVulkan11Features::default().shader_draw_parameters(shader_draw_parameters);
         let info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queue_info)
@@ -285,7 +293,15 @@ impl Device {
             physical_device: c.physical,
             debug_settings: Default::default(),
             buffer_device_address: false,
-            allocation_sizes: Default::default(),
+            // On a CPU device each block is memory of this process: blocks
+            // that start small and grow keep what is mapped close to what
+            // is used, and so the budget's figures true (see gpu::memory).
+            allocation_sizes: match c.properties.device_type {
+                vk::PhysicalDeviceType::CPU => gpu_allocator::AllocationSizes::new(4 << 20, 4 << 20)
+                    .with_max_device_memblock_size(256 << 20)
+                    .with_max_host_memblock_size(64 << 20),
+                _ => Default::default(),
+            },
         })
         .map_err(|e| GpuError::Alloc {
             what: "the allocator".into(),
@@ -315,6 +331,7 @@ impl Device {
             queue_family: c.queue_family,
             features,
             shader_draw_parameters,
+            memory_budget_ext,
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
             debug,
             lifetimes: Default::default(),
@@ -360,6 +377,9 @@ impl Device {
         location: MemoryLocation,
         linear: bool,
     ) -> Result<Allocation, GpuError> {
+        if requirements.size >= super::memory::CHECK_FROM_BYTES {
+            self.check_fits(name, requirements.size)?;
+        }
         let mut a = self.allocator.lock().map_err(|_| GpuError::Alloc {
             what: name.into(),
             message: "allocator lock poisoned".into(),
@@ -373,7 +393,7 @@ impl Device {
                 allocation_scheme: AllocationScheme::GpuAllocatorManaged,
             })
             .map_err(|e| GpuError::Alloc {
-                what: name.into(),
+                what: format!("{name} ({})", super::memory::shown(requirements.size)),
                 message: e.to_string(),
             })?;
         self.lifetimes.allocated(allocation.size(), false);
@@ -438,19 +458,6 @@ impl Device {
 
     pub fn is_lavapipe(&self) -> bool {
         self.name.contains("llvmpipe")
-    }
-
-    /// The size of the largest device-local memory heap: what one frame's
-    /// images must fit in.
-    pub fn largest_heap_bytes(&self) -> u64 {
-        // SAFETY: a plain query on a live physical device.
-        let m = unsafe { self.instance.raw.get_physical_device_memory_properties(self.physical) };
-        m.memory_heaps[..m.memory_heap_count as usize]
-            .iter()
-            .filter(|h| h.flags.contains(vk::MemoryHeapFlags::DEVICE_LOCAL))
-            .map(|h| h.size)
-            .max()
-            .unwrap_or(0)
     }
 }
 

@@ -22,6 +22,19 @@ pub enum GpuError {
     Vk { call: &'static str, result: vk::Result },
     #[error("GPU memory allocation for {what} failed: {message}")]
     Alloc { what: String, message: String },
+    /// More memory asked for than the device has free (see `gpu::memory`).
+    #[error(
+        "{what} needs {} of GPU memory, but {device} has {} free ({basis})",
+        super::memory::shown(*needed), super::memory::shown(*free)
+    )]
+    OverBudget {
+        what: String,
+        needed: u64,
+        free: u64,
+        device: String,
+        /// Where the free figure comes from.
+        basis: &'static str,
+    },
     /// A request beyond one of the device's limits.
     #[error("{what}: {asked} asked, the device allows at most {limit}")]
     DeviceLimit { what: &'static str, limit: u64, asked: u64 },
@@ -154,27 +167,35 @@ pub(crate) mod fault {
     use super::GpuError;
 
     #[cfg(test)]
+    use ash::vk;
+
+    #[cfg(test)]
     thread_local! {
-        static FAIL: std::cell::Cell<Option<&'static str>> = const { std::cell::Cell::new(None) };
+        static FAIL: std::cell::Cell<Option<(&'static str, vk::Result)>> = const { std::cell::Cell::new(None) };
     }
 
     /// Makes the next check of `call` on this thread fail, as if the
     /// driver had run out of memory, without making the call.
     #[cfg(test)]
     pub fn fail_next(call: &'static str) {
-        FAIL.set(Some(call));
+        fail_next_with(call, vk::Result::ERROR_OUT_OF_DEVICE_MEMORY);
+    }
+
+    /// Makes the next check of `call` fail with `result` (a lost device).
+    #[cfg(test)]
+    pub fn fail_next_with(call: &'static str, result: vk::Result) {
+        FAIL.set(Some((call, result)));
     }
 
     #[cfg(test)]
     pub fn check(call: &'static str) -> Result<(), GpuError> {
-        if FAIL.get() != Some(call) {
-            return Ok(());
+        match FAIL.get() {
+            Some((c, result)) if c == call => {
+                FAIL.set(None);
+                Err(GpuError::Vk { call, result })
+            }
+            _ => Ok(()),
         }
-        FAIL.set(None);
-        Err(GpuError::Vk {
-            call,
-            result: ash::vk::Result::ERROR_OUT_OF_DEVICE_MEMORY,
-        })
     }
 
     #[cfg(not(test))]

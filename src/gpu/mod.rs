@@ -12,6 +12,7 @@ pub mod handles;
 pub mod image;
 pub mod instance;
 pub mod lifetime;
+pub mod memory;
 #[cfg(test)]
 mod ownership_tests;
 pub mod pipeline;

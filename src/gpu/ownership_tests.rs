@@ -95,3 +95,26 @@ fn command_contexts_and_frame_slots_failing_part_way_leave_nothing() {
     drop(device);
     assert_clean(&log);
 }
+
+/// A lost device or exhausted memory at submission is an error naming the
+/// call, and the context stays usable for the next submission.
+#[test]
+fn a_failed_submission_is_an_error_naming_the_call() {
+    let (device, log) = device();
+    let ctx = CommandContext::new(&device, "submitting context").unwrap();
+    for result in [
+        vk::Result::ERROR_DEVICE_LOST,
+        vk::Result::ERROR_OUT_OF_DEVICE_MEMORY,
+        vk::Result::ERROR_OUT_OF_HOST_MEMORY,
+    ] {
+        ctx.begin().unwrap();
+        fault::fail_next_with("vkQueueSubmit", result);
+        let e = ctx.submit_and_wait().unwrap_err();
+        assert_eq!(e.to_string(), format!("vkQueueSubmit failed: {result}"));
+        ctx.begin().unwrap();
+        ctx.submit_and_wait().unwrap();
+    }
+    drop(ctx);
+    drop(device);
+    assert_clean(&log);
+}

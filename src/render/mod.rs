@@ -6,6 +6,7 @@ pub mod contours;
 pub mod display_pass;
 pub mod enhance_fused;
 pub mod enhance_pass;
+pub mod frame_memory;
 pub mod frame_statistics;
 pub mod frame_trace;
 pub mod gbuffer_pass;

@@ -22,6 +22,7 @@ use super::contours::{contour_records, ContourBuffer};
 use super::display_pass::{DisplayPass, Enhancement};
 use super::enhance_fused::{FusedEnhancement, FusedForm};
 use super::enhance_pass::{DepthFrame, EnhancePass};
+use super::frame_memory::FrameMemory;
 use super::frame_trace;
 use super::gbuffer_pass::{draw_order, DrawList, GBufferFeatures, GBufferPass, Placeholders};
 use super::geometry::Geometry;
@@ -343,21 +344,25 @@ fn create_targets(
     fused: Option<FusedEnhancement>,
     color: bool,
 ) -> Result<GBufferTargets, GpuError> {
-    // The run form reads the edge test's inputs packed in one texel.
-    let normals = look.edges.enabled.then_some(match fused {
-        Some(FusedEnhancement {
-            form: FusedForm::Runs, ..
-        }) => NormalTarget::Packed,
-        _ => NormalTarget::Float16,
-    });
     GBufferTargets::new(
         device,
         settings.extent,
-        normals,
+        normal_target(look, fused),
         settings.intensity,
         color,
         settings.samples,
     )
+}
+
+/// The normal target, where edges need one: the run form of the fused
+/// enhancement reads the edge test's inputs packed in one texel.
+fn normal_target(look: &Look, fused: Option<FusedEnhancement>) -> Option<NormalTarget> {
+    look.edges.enabled.then_some(match fused {
+        Some(FusedEnhancement {
+            form: FusedForm::Runs, ..
+        }) => NormalTarget::Packed,
+        _ => NormalTarget::Float16,
+    })
 }
 
 /// The records and indirect commands, where the settings (or `auto` at
@@ -412,6 +417,13 @@ impl Renderer {
         models_in_use.dedup();
         let order = draw_order(&models);
         let vertex_normals = look.edges.enabled || models_in_use.iter().any(|m| *m != ShadingModel::Gradient);
+        // The style's resources first: what they hold decides the targets,
+        // and the frame's memory is checked before the large parts.
+        let style = StyleResources::new(device, &ctx, resolved, look, &settings, stride)?;
+        let fused = fused_enhancement(look, &settings);
+        let color = models_in_use.contains(&ShadingModel::Gooch) || style.plan.uses_ramps() || style.colored_images;
+        let per_sample = GBufferTargets::bytes_per_sample(normal_target(look, fused), settings.intensity, color);
+        FrameMemory::estimate(scene, resolved, look.transfer_texels, &settings, per_sample).check(device, &settings)?;
         let geometry = {
             let _span = trace::span("geometry upload");
             Geometry::upload(device, &ctx, scene, origin, vertex_normals)?
@@ -424,9 +436,6 @@ impl Renderer {
             ),
             "camera uniforms",
         )?;
-        let style = StyleResources::new(device, &ctx, resolved, look, &settings, stride)?;
-        let fused = fused_enhancement(look, &settings);
-        let color = models_in_use.contains(&ShadingModel::Gooch) || style.plan.uses_ramps() || style.colored_images;
         let targets = create_targets(device, look, &settings, fused, color)?;
         let pushes = object_pushes(scene, resolved, &style.plan, origin);
         let visible: Vec<bool> = resolved.features.iter().map(|f| f.visible).collect();

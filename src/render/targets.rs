@@ -58,6 +58,27 @@ pub struct GBufferTargets {
 }
 
 impl GBufferTargets {
+    /// Bytes per sample of the targets [`GBufferTargets::new`] makes with
+    /// these arguments (for the estimate before they are made).
+    pub fn bytes_per_sample(normals: Option<NormalTarget>, intensity: IntensityFormat, color: bool) -> u64 {
+        let packed = normals == Some(NormalTarget::Packed);
+        let packed_intensity = packed && !color && intensity == IntensityFormat::Float16;
+        let intensity = match (packed_intensity, intensity, color) {
+            (true, ..) => 0,
+            (false, IntensityFormat::Float16, false) => 2,
+            (false, IntensityFormat::Float16, true) => 8,
+            (false, IntensityFormat::Unorm8, false) => 1,
+            (false, IntensityFormat::Unorm8, true) => 4,
+        };
+        let normal = match normals {
+            Some(NormalTarget::Float16) => 8,
+            Some(NormalTarget::Packed) => 16,
+            None => 0,
+        };
+        let id = if packed { 0 } else { 4 };
+        intensity + normal + id + 4
+    }
+
     /// Targets for an `output`-sized image with `samples` per pixel (see
     /// [`sample_layout`]).
     pub fn new(

@@ -226,7 +226,9 @@ fn check_output(rel: &Path) -> Result<(), ConfineError> {
     if rel.has_root() {
         return Err(ConfineError::Absolute { root: PathBuf::new() });
     }
-    let ok = rel.components().all(|c| matches!(c, Component::Normal(_) | Component::CurDir))
+    let ok = rel
+        .components()
+        .all(|c| matches!(c, Component::Normal(_) | Component::CurDir))
         && matches!(rel.components().next_back(), Some(Component::Normal(_)));
     if !ok {
         return Err(ConfineError::Outside { root: PathBuf::new() });

@@ -103,7 +103,7 @@ impl ApplicationHandler<i32> for App {
     fn user_event(&mut self, event_loop: &ActiveEventLoop, sig: i32) {
         self.signal = Some(sig);
         if let Some(live) = self.live.as_mut() {
-            live.autosave(sig);
+            live.autosave(crate::view::prompts::signal_name(sig));
         }
         event_loop.exit();
     }
@@ -125,6 +125,9 @@ impl ApplicationHandler<i32> for App {
     fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
         let Some(live) = self.live.as_mut() else { return };
         if let Err(e) = live.window_event(event_loop, event) {
+            // What the window cannot go on from (a lost device, a frame
+            // that failed part way): the edits are kept first.
+            live.autosave(&format!("{e:#}"));
             self.fail(event_loop, e);
         }
     }
@@ -180,6 +183,8 @@ struct Live {
     layout: Layout,
     /// The session changed since the last scene frame.
     dirty: bool,
+    /// A size the session refused to render at (not enough memory).
+    refused_extent: Option<[u32; 2]>,
     /// The renderer output's last access (see `SceneImage::last`).
     output_last: Access,
     /// Frames the session had rendered when the output was last shown.
@@ -569,9 +574,24 @@ impl Live {
         }
         self.layout = lay;
         let has_image = extent[0] > 0 && extent[1] > 0;
-        if has_image && extent != self.session.extent() {
-            self.session.resize(extent)?;
-            self.output_last = Access::Nothing;
+        // A size that was refused (it does not fit in GPU memory) is not
+        // tried again until the window changes size; the previous size
+        // stays, its image drawn clipped or with a margin.
+        if has_image && extent != self.session.extent() && self.refused_extent != Some(extent) {
+            match self.session.resize(extent) {
+                Ok(()) => {
+                    self.refused_extent = None;
+                    self.output_last = Access::Nothing;
+                }
+                Err(e) => {
+                    self.refused_extent = Some(extent);
+                    self.report(e.context(format!(
+                        "kept {}×{}",
+                        self.session.extent()[0],
+                        self.session.extent()[1]
+                    )));
+                }
+            }
         }
         if has_image && self.dirty {
             self.session.drop_still();

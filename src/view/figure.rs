@@ -18,6 +18,7 @@ use crate::framing::ProjectionKind;
 use crate::gpu::Device;
 use crate::interact::session::NAMED_VIEW_KEYS;
 use crate::interact::{Event, Key, Modifiers, Session};
+use crate::render::frame_memory::frame_bytes;
 use crate::render::settings::{sample_layout, DEFAULT_SAMPLES, SAMPLE_COUNTS};
 
 /// What the export form holds between frames.
@@ -180,16 +181,6 @@ pub struct ExportJob {
     handle: JoinHandle<Result<()>>,
 }
 
-/// Bytes a frame of `size` with `samples` per pixel allocates at most:
-/// the G-buffer's colour targets (up to 16 + 8 + 4 bytes a sample) and
-/// depth (4), per output pixel the output, the read-back, the factor and
-/// two blur images (4 each).
-pub fn frame_bytes(size: [u32; 2], samples: u32) -> u64 {
-    let (stride, msaa) = sample_layout(samples);
-    let pixels = size[0] as u64 * size[1] as u64;
-    pixels * (stride as u64 * stride as u64) * msaa as u64 * 32 + pixels * 20
-}
-
 /// Checks a request against the device's limits and memory before anything
 /// is allocated; the message names the limit or the memory needed.
 pub fn check(device: &Device, r: &ExportRequest) -> Result<()> {
@@ -212,16 +203,9 @@ pub fn check(device: &Device, r: &ExportRequest) -> Result<()> {
         );
     }
     let need = frame_bytes(r.size, r.samples);
-    let heap = device.largest_heap_bytes();
-    if need > heap {
-        bail!(
-            "{w}×{h} with {} samples per pixel needs about {:.1} GB; {} has {:.1} GB",
-            r.samples,
-            need as f64 / 1e9,
-            device.name,
-            heap as f64 / 1e9
-        );
-    }
+    device
+        .check_fits(&format!("{w}×{h} with {} samples per pixel", r.samples), need)
+        .map_err(anyhow::Error::from)?;
     Ok(())
 }
 

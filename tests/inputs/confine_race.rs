@@ -69,7 +69,10 @@ fn swapping_a_folder_for_a_symlink_never_redirects_a_read() {
     });
     let swaps = swaps.load(Ordering::Relaxed);
     eprintln!("{LOADS} loads under {swaps} swaps: {inside} inside, {refused} refused, {outside} outside");
-    assert_eq!(outside, 0, "{outside} of {LOADS} loads read the file outside the model's folder");
+    assert_eq!(
+        outside, 0,
+        "{outside} of {LOADS} loads read the file outside the model's folder"
+    );
     // The race was run: the swapper kept up, and both states were seen.
     assert!(swaps > 100, "only {swaps} swaps");
     assert!(inside > 0 && refused > 0, "{inside} inside, {refused} refused");

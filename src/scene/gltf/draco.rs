@@ -118,7 +118,10 @@ fn check_header(bytes: &[u8], at: &str) -> Result<(), Problem> {
     })
     .and_then(|()| {
         super::checks::limit(
-            format!("{at}: the Draco header declares {} attribute connectivity sets", h.attribute_data),
+            format!(
+                "{at}: the Draco header declares {} attribute connectivity sets",
+                h.attribute_data
+            ),
             u64::from(h.attribute_data),
             MAX_ATTRIBUTE_SETS,
         )

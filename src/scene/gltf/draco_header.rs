@@ -113,7 +113,12 @@ struct Reader<'a> {
 
 impl<'a> Reader<'a> {
     fn new(b: &'a [u8]) -> Self {
-        Reader { b, pos: 0, section: "header", furthest: 0 }
+        Reader {
+            b,
+            pos: 0,
+            section: "header",
+            furthest: 0,
+        }
     }
 
     fn short(&self) -> String {
@@ -173,7 +178,10 @@ impl<'a> Reader<'a> {
             }
             shift += 7;
         }
-        Err(format!("varint longer than 5 bytes at byte {} in the {}", start, self.section))
+        Err(format!(
+            "varint longer than 5 bytes at byte {} in the {}",
+            start, self.section
+        ))
     }
 
     /// Fixed u32 before `switch_version`, varint from it on.
@@ -212,7 +220,12 @@ pub fn read(bytes: &[u8]) -> Result<Header, String> {
     let (max_minor, kind) = match h.encoder_type {
         0 => (3u8, "point cloud"),
         1 => (2u8, "mesh"),
-        t => return Err(format!("encoder type {} is neither a point cloud (0) nor a mesh (1)", t)),
+        t => {
+            return Err(format!(
+                "encoder type {} is neither a point cloud (0) nor a mesh (1)",
+                t
+            ))
+        }
     };
     if h.method > 1 {
         return Err(format!("{} encoding method {} is not supported", kind, h.method));

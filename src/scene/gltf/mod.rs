@@ -67,6 +67,9 @@ pub enum LoadError {
     Limit { path: PathBuf, what: String, limit: u64 },
     #[error("{path}: the scene has no triangles to draw")]
     Empty { path: PathBuf },
+    /// Not enough memory for what the file holds (see `host_memory`).
+    #[error("{path}: {what}")]
+    Memory { path: PathBuf, what: String },
 }
 
 /// A problem found inside the file, before the file's name is attached.
@@ -76,6 +79,7 @@ pub(crate) enum Problem {
     Limit { what: String, limit: u64 },
     Buffers(String),
     BufferFile { what: String, source: std::io::Error },
+    Memory(String),
 }
 
 impl Problem {
@@ -86,6 +90,7 @@ impl Problem {
             Problem::Limit { what, limit } => LoadError::Limit { path, what, limit },
             Problem::Buffers(message) => LoadError::Buffers { path, message },
             Problem::BufferFile { what, source } => LoadError::BufferFile { path, what, source },
+            Problem::Memory(what) => LoadError::Memory { path, what },
         }
     }
 }

@@ -255,8 +255,20 @@ fn check_budget(root: &gltf_json::Root, instances: &[Instance]) -> Result<(), Pr
         format!("the scene has {triangles} triangles (summed over instances)"),
         triangles,
         MAX_TRIANGLES,
+    )?;
+    // Under `ulimit -v` an allocation past the limit aborts: the peak is
+    // known from the counts, so it is checked before anything is read.
+    crate::host_memory::check(
+        &format!("loading {triangles} triangles"),
+        triangles.saturating_mul(LOADER_BYTES_PER_TRIANGLE),
     )
+    .map_err(Problem::Memory)
 }
+
+/// The loader's peak per triangle placed: f64 world positions of unwelded
+/// vertices, then the f32 copies and indices (GearboxAssy-draco: 71 MB of
+/// resident memory for 646,064 triangles, 10 MB of it the process itself).
+pub const LOADER_BYTES_PER_TRIANGLE: u64 = 100;
 
 /// Reads one primitive in mesh coordinates; `None` for points and lines.
 fn read_local(

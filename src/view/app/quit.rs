@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use winit::event_loop::ActiveEventLoop;
 
 use super::{snapshot, Live};
-use crate::view::prompts::{autosave_path, signal_name, QuitChoice};
+use crate::view::prompts::{autosave_path, QuitChoice};
 
 impl Live {
     /// Quits: never blocks, and says so in one line when edits are unsaved.
@@ -46,8 +46,9 @@ impl Live {
 
     /// Writes unsaved edits to the autosave beside the style (atomically)
     /// and says so; a signal is ending the window.
-    pub(super) fn autosave(&mut self, sig: i32) {
-        let name = signal_name(sig);
+    /// Writes unsaved edits to the autosave file before the window goes
+    /// (a signal, or an error it cannot go on from); `name` says why.
+    pub(super) fn autosave(&mut self, name: &str) {
         if !self.unsaved() {
             eprintln!("{name}: no unsaved edits");
             return;

@@ -143,6 +143,7 @@ impl Live {
             panel_shown: true,
             layout: lay,
             dirty: true,
+            refused_extent: None,
             output_last: Access::Nothing,
             session_frames: 0,
             stats: FrameStats::default(),
