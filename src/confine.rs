@@ -33,6 +33,38 @@ pub enum ConfineError {
     Short { wanted: u64, actual: u64 },
 }
 
+/// The most projtex reads of each kind of file a person names, checked
+/// from the file's size before anything is read (docs/reliability.md says
+/// why each is what it is). Models: `scene::gltf::MAX_FILE_BYTES`.
+pub const STYLE_BYTES: u64 = 16 << 20;
+pub const SCRIPT_BYTES: u64 = 64 << 20;
+pub const CSV_BYTES: u64 = 256 << 20;
+
+/// Reads a text file a person named (a style, a script, a CSV): a regular
+/// file after following symlinks, opened without blocking, of at most
+/// `limit` bytes, in UTF-8. An error reading it keeps the system's error
+/// as [`TextError::Io`]; every other refusal is a message.
+pub fn read_text(path: &Path, limit: u64) -> Result<String, TextError> {
+    let bytes = read_bounded(path, limit).map_err(|e| match e {
+        ReadError::Confine(ConfineError::Io(e)) => TextError::Io(e),
+        other => TextError::Refused(other.to_string()),
+    })?;
+    String::from_utf8(bytes).map_err(|e| {
+        TextError::Refused(format!(
+            "is not UTF-8 text (byte {} is not)",
+            e.utf8_error().valid_up_to()
+        ))
+    })
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum TextError {
+    #[error("cannot read")]
+    Io(#[source] std::io::Error),
+    #[error("{0}")]
+    Refused(String),
+}
+
 /// The system's error reading a file, kept as the source of an error that
 /// is compared (style and script errors are): two are equal when their
 /// kind and text are.
@@ -306,7 +338,7 @@ mod tests {
         let root = d.join("inner");
         rustix::fs::mknodat(
             rustix::fs::CWD,
-            &root.join("pipe"),
+            root.join("pipe"),
             rustix::fs::FileType::Fifo,
             rustix::fs::Mode::from_raw_mode(0o600),
             0,
@@ -409,9 +441,9 @@ mod tests {
                     while !stop.load(Ordering::Relaxed) {
                         rustix::fs::renameat_with(
                             rustix::fs::CWD,
-                            &root.join("sub"),
+                            root.join("sub"),
                             rustix::fs::CWD,
-                            &root.join("swap"),
+                            root.join("swap"),
                             rustix::fs::RenameFlags::EXCHANGE,
                         )
                         .unwrap();

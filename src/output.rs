@@ -47,6 +47,15 @@ pub fn write_target(path: &Path) -> std::io::Result<PathBuf> {
     ))
 }
 
+/// An output file named on the command line (`--csv`, `--plot`): refused
+/// when parsed, before any work, where its target is not a regular file
+/// that can be replaced (see [`write_target`]).
+pub fn output_arg(s: &str) -> Result<PathBuf, String> {
+    let p = PathBuf::from(s);
+    write_target(&p).map_err(|e| e.to_string())?;
+    Ok(p)
+}
+
 /// A write to `path`'s target ([`write_target`]), its folder, and its file
 /// name: where files that become it are written first, so that renaming
 /// them into place stays on one filesystem.

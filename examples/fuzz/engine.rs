@@ -23,10 +23,13 @@ pub enum Kind {
     Draco,
     Style,
     Script,
+    /// A hostile file where a style, a script or a CSV is expected: a
+    /// symlink to a device, a FIFO, a huge sparse file, a loop.
+    Paths,
 }
 
 impl Kind {
-    pub const ALL: [Kind; 4] = [Kind::Model, Kind::Draco, Kind::Style, Kind::Script];
+    pub const ALL: [Kind; 5] = [Kind::Model, Kind::Draco, Kind::Style, Kind::Script, Kind::Paths];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -34,6 +37,7 @@ impl Kind {
             Kind::Draco => "draco",
             Kind::Style => "style",
             Kind::Script => "script",
+            Kind::Paths => "paths",
         }
     }
 
@@ -106,7 +110,7 @@ pub fn seeds(kind: Kind, repo: &Path, models: Option<&Path>) -> Vec<Seed> {
         }
         Kind::Draco => {
             if let Some(m) = models {
-                out.extend(draco_seeds(&m.join("GearboxAssy-draco")));
+                out.extend(super::kinds::draco_seeds(&m.join("GearboxAssy-draco")));
             }
         }
         Kind::Style => {
@@ -138,6 +142,11 @@ pub fn seeds(kind: Kind, repo: &Path, models: Option<&Path>) -> Vec<Seed> {
                 });
             }
         }
+        Kind::Paths => out.push(Seed {
+            kind,
+            label: "hostile paths".into(),
+            files: vec![("case.paths".into(), Vec::new())],
+        }),
         Kind::Script => {
             for name in ["gradient.json", "manipulate.json", "select.json"] {
                 out.extend(read_seed(kind, name, &repo.join("docs/scripts"), &[name]));
@@ -155,140 +164,6 @@ pub fn seeds(kind: Kind, repo: &Path, models: Option<&Path>) -> Vec<Seed> {
         }
     }
     out
-}
-
-/// Primitives of the gearbox taken as seeds (the first ones, of different
-/// sizes): enough variety in the streams, and each loads in milliseconds.
-const DRACO_SEEDS: usize = 6;
-
-/// Each of the gearbox's first Draco primitives as a model of its own: the
-/// primitive's accessors (data-less, as the exporter wrote them), and its
-/// stream as the only buffer, `draco.bin`.
-fn draco_seeds(dir: &Path) -> Vec<Seed> {
-    let (Ok(gltf), Ok(bin)) = (
-        std::fs::read(dir.join("GearboxAssy.gltf")),
-        std::fs::read(dir.join("GearboxAssy0.bin")),
-    ) else {
-        return Vec::new();
-    };
-    let Ok(j) = serde_json::from_slice::<Value>(&gltf) else {
-        return Vec::new();
-    };
-    let mut out = Vec::new();
-    let prims = j["meshes"]
-        .as_array()
-        .into_iter()
-        .flatten()
-        .flat_map(|m| m["primitives"].as_array().into_iter().flatten());
-    for prim in prims {
-        let ext = &prim["extensions"]["KHR_draco_mesh_compression"];
-        let Some(view) = ext["bufferView"].as_u64().map(|v| &j["bufferViews"][v as usize]) else {
-            continue;
-        };
-        let (off, len) = (
-            view["byteOffset"].as_u64().unwrap_or(0) as usize,
-            view["byteLength"].as_u64().unwrap_or(0) as usize,
-        );
-        let Some(stream) = bin.get(off..off + len) else {
-            continue;
-        };
-        // The primitive's accessors renumbered from 0, without buffer views.
-        let mut accessors = Vec::new();
-        let mut renumber = |i: &Value| {
-            let mut a = j["accessors"][i.as_u64().unwrap_or(0) as usize].clone();
-            if let Some(o) = a.as_object_mut() {
-                o.remove("bufferView");
-                o.remove("byteOffset");
-            }
-            accessors.push(a);
-            Value::from(accessors.len() - 1)
-        };
-        let mut p = prim.clone();
-        if let Some(attrs) = p["attributes"].as_object_mut() {
-            for v in attrs.values_mut() {
-                *v = renumber(v);
-            }
-        }
-        if let Some(i) = p.get_mut("indices") {
-            *i = renumber(i);
-        }
-        p["extensions"]["KHR_draco_mesh_compression"]["bufferView"] = 0.into();
-        let model = serde_json::json!({
-            "asset": {"version": "2.0"},
-            "extensionsUsed": ["KHR_draco_mesh_compression"],
-            "extensionsRequired": ["KHR_draco_mesh_compression"],
-            "scene": 0,
-            "scenes": [{"nodes": [0]}],
-            "nodes": [{"mesh": 0}],
-            "meshes": [{"primitives": [p]}],
-            "buffers": [{"uri": "draco.bin", "byteLength": len}],
-            "bufferViews": [{"buffer": 0, "byteLength": len}],
-            "accessors": accessors,
-        });
-        out.push(Seed {
-            kind: Kind::Draco,
-            label: format!("GearboxAssy-draco primitive {}", out.len()),
-            files: vec![
-                ("draco.gltf".into(), serde_json::to_vec(&model).unwrap_or_default()),
-                ("draco.bin".into(), stream.to_vec()),
-            ],
-        });
-        if out.len() == DRACO_SEEDS {
-            break;
-        }
-    }
-    out
-}
-
-/// A Draco case: most edits land in the stream's first bytes, where the
-/// header and the connectivity counts lie (bit flips, bytes, varints of
-/// huge counts, truncation); some anywhere in the stream; a few in the
-/// glTF. The buffer's declared length follows the stream's.
-fn mutate_draco(files: &mut [(String, Vec<u8>)], rng: &mut fastrand::Rng) {
-    let [(_, gltf), (_, stream)] = files else {
-        return;
-    };
-    match rng.u32(0..8) {
-        0..=3 => {
-            let head = stream.len().min(48);
-            let mut h = stream[..head].to_vec();
-            for _ in 0..1 + rng.usize(..3) {
-                mutate_bytes(&mut h, rng);
-            }
-            stream.splice(..head, h);
-        }
-        4 | 5 => {
-            // A 5-byte varint (the longest Draco reads) of a huge count.
-            let v = [u32::MAX, 0x7fff_ffff, 1 << 30, 20_000_001, 1 << 24][rng.usize(..5)];
-            let at = rng.usize(11..24).min(stream.len());
-            let mut var = Vec::new();
-            let mut x = v;
-            for _ in 0..4 {
-                var.push((x & 0x7f) as u8 | 0x80);
-                x >>= 7;
-            }
-            var.push(x as u8);
-            let end = (at + var.len()).min(stream.len());
-            stream.splice(at..end, var);
-        }
-        6 => {
-            for _ in 0..1 + rng.usize(..4) {
-                mutate_bytes(stream, rng);
-            }
-        }
-        _ => {
-            if let Ok(mut v) = serde_json::from_slice::<Value>(gltf) {
-                mutate_json(&mut v, rng);
-                *gltf = serde_json::to_vec(&v).unwrap_or_default();
-            }
-            return;
-        }
-    }
-    if let Ok(mut v) = serde_json::from_slice::<Value>(gltf) {
-        v["buffers"][0]["byteLength"] = stream.len().into();
-        v["bufferViews"][0]["byteLength"] = stream.len().into();
-        *gltf = serde_json::to_vec(&v).unwrap_or_default();
-    }
 }
 
 /// The same glTF as a GLB: JSON chunk only (buffers stay data URIs).
@@ -405,7 +280,7 @@ fn at_mut<'a>(v: &'a mut Value, path: &[Value]) -> Option<&'a mut Value> {
 
 /// One structural edit: replace a value, nudge a number, delete or
 /// duplicate an element, copy a subtree elsewhere, or nest deeply.
-fn mutate_json(v: &mut Value, rng: &mut fastrand::Rng) {
+pub fn mutate_json(v: &mut Value, rng: &mut fastrand::Rng) {
     let mut paths = Vec::new();
     value_paths(v, &mut Vec::new(), &mut paths);
     let Some(path) = paths.get(rng.usize(..paths.len().max(1))).cloned() else {
@@ -490,7 +365,7 @@ fn mutate_json(v: &mut Value, rng: &mut fastrand::Rng) {
 
 /// Byte edits: flips, interesting bytes, runs, truncation, insertion,
 /// duplication of a range.
-fn mutate_bytes(b: &mut Vec<u8>, rng: &mut fastrand::Rng) {
+pub fn mutate_bytes(b: &mut Vec<u8>, rng: &mut fastrand::Rng) {
     if b.is_empty() {
         b.push(rng.u8(..));
         return;
@@ -535,8 +410,11 @@ pub fn mutate(seed: &Seed, base_seed: u64, index: u64) -> Vec<(String, Vec<u8>)>
     let mut rng = fastrand::Rng::with_seed(base_seed ^ index.wrapping_mul(0x9e37_79b9_7f4a_7c15));
     let mut files = seed.files.clone();
     if seed.kind == Kind::Draco {
-        mutate_draco(&mut files, &mut rng);
+        super::kinds::mutate_draco(&mut files, &mut rng);
         return files;
+    }
+    if seed.kind == Kind::Paths {
+        return vec![("case.paths".into(), super::kinds::paths_case(&mut rng).into_bytes())];
     }
     let strategy = rng.u32(0..6);
     let json = if strategy < 3 && !files[0].1.starts_with(b"glTF") {
@@ -577,6 +455,7 @@ pub fn run_target(kind: Kind, path: &Path) -> bool {
             .map(|style| style.resolve(&projtex::scene::default_scene::default_scene()).is_ok())
             .unwrap_or(false),
         Kind::Script => projtex::script::Script::load(path).is_ok(),
+        Kind::Paths => super::kinds::run_paths_case(path),
     }
 }
 

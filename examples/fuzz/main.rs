@@ -16,6 +16,7 @@
 //! and `--kind K --seed S --index I --count 1` replays one.
 
 mod engine;
+mod kinds;
 mod session;
 
 use std::path::{Path, PathBuf};
@@ -34,7 +35,7 @@ struct Args {
     /// Cases per input kind (default 1000 when --seconds is not given).
     #[arg(long)]
     count: Option<u64>,
-    /// model, draco, style, script or session; every file kind when left out.
+    /// model, draco, style, script, paths or session; every file kind when left out.
     #[arg(long)]
     kind: Option<String>,
     /// Base seed of the mutations (default: from the clock, printed).
@@ -90,7 +91,7 @@ fn main() -> ExitCode {
         Some(k) => match Kind::parse(k) {
             Some(k) => vec![k],
             None => {
-                eprintln!("unknown --kind {k}: expected model, draco, style, script or session");
+                eprintln!("unknown --kind {k}: expected model, draco, style, script, paths or session");
                 return ExitCode::FAILURE;
             }
         },

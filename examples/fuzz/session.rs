@@ -11,7 +11,8 @@
 //! - no event panics, and the validation layer reports nothing;
 //! - undoing everything restores the initial style exactly (camera moves
 //!   are not edits, so the view is left out of the comparison);
-//! - redoing everything restores the final style exactly;
+//! - redoing everything that was undone restores the final style exactly
+//!   (a script may end with edits undone: those stay undone);
 //! - the saved style, rendered by `projtex render --style`'s path, gives
 //!   the session's last image.
 
@@ -142,6 +143,9 @@ impl Fuzzer {
         .map_err(|e| format!("clearing the selection: {e:#}"))?;
         let last = s.screenshot().map_err(|e| format!("{e:#}"))?;
         let final_style = s.edited_style();
+        // The script may end with edits undone: redoing goes back to here,
+        // not past it.
+        let redo_at_end = s.history().redo_len();
 
         // The saved style renders the last image.
         let path = self.work.join("saved-style.json");
@@ -177,7 +181,7 @@ impl Fuzzer {
                 undone.to_json_text()
             ));
         }
-        while s.history().redo_len() > 0 {
+        while s.history().redo_len() > redo_at_end {
             s.redo().map_err(|e| format!("redo: {e:#}"))?;
         }
         if without_view(s.edited_style()) != without_view(final_style.clone()) {

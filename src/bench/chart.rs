@@ -101,7 +101,7 @@ impl Chart {
 pub fn svg_path(s: &str) -> Result<PathBuf, String> {
     let p = PathBuf::from(s);
     match p.extension().and_then(|e| e.to_str()) {
-        Some(e) if e.eq_ignore_ascii_case("svg") => Ok(p),
+        Some(e) if e.eq_ignore_ascii_case("svg") => crate::output::output_arg(s),
         _ => Err(format!("{s:?}: plots are written as SVG only; name the file FILE.svg")),
     }
 }

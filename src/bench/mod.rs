@@ -41,7 +41,7 @@ pub struct Common {
     #[arg(long)]
     pub json: bool,
     /// Also write the table as CSV.
-    #[arg(long)]
+    #[arg(long, value_parser = crate::output::output_arg)]
     pub csv: Option<PathBuf>,
     /// Use the device whose name contains this text.
     #[arg(long)]

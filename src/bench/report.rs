@@ -114,7 +114,11 @@ fn print_json<T: Serialize>(report: &T) -> Result<()> {
 /// Reads rows that a report's [`Csv`] wrote: an error names the file and the
 /// line; a file without rows is an error too.
 pub fn read_csv<T: DeserializeOwned>(path: &Path) -> Result<Vec<T>> {
-    let mut reader = csv::Reader::from_path(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let text = crate::confine::read_text(path, crate::confine::CSV_BYTES).map_err(|e| match e {
+        crate::confine::TextError::Io(e) => anyhow::Error::new(e).context(format!("cannot read {}", path.display())),
+        refused => anyhow::anyhow!("{}: {refused}", path.display()),
+    })?;
+    let mut reader = csv::Reader::from_reader(text.as_bytes());
     let mut rows = Vec::new();
     for (k, line) in reader.deserialize::<T>().enumerate() {
         rows.push(line.with_context(|| format!("{}: line {}", path.display(), k + 2))?);

@@ -25,7 +25,7 @@ pub struct Args {
     #[arg(long)]
     pub json: bool,
     /// Also write the per-model table as CSV.
-    #[arg(long)]
+    #[arg(long, value_parser = crate::output::output_arg)]
     pub csv: Option<PathBuf>,
     /// The shared models folder (default: `$PROJTEX_MODELS`, else
     /// `../shared/models` beside the source tree).

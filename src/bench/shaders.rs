@@ -23,7 +23,7 @@ pub struct Args {
     #[arg(long)]
     pub json: bool,
     /// Also write the per-program table as CSV.
-    #[arg(long)]
+    #[arg(long, value_parser = crate::output::output_arg)]
     pub csv: Option<PathBuf>,
 }
 

@@ -113,6 +113,10 @@ impl Device {
         };
         if self.memory_budget_ext {
             let (b, u) = (budget.heap_budget[k], budget.heap_usage[k]);
+            log::debug!(
+                "memory budget of heap {k}: {b} bytes, {u} used, {} in the heap",
+                heap.size
+            );
             if b > 0 {
                 return Budget {
                     free: b.saturating_sub(u),

@@ -126,9 +126,12 @@ impl Script {
             message,
             io: None,
         };
-        let text = std::fs::read_to_string(path).map_err(|e| ScriptError {
-            io: Some(IoCause::new(e)),
-            ..err("cannot read".into())
+        let text = crate::confine::read_text(path, crate::confine::SCRIPT_BYTES).map_err(|e| match e {
+            crate::confine::TextError::Io(e) => ScriptError {
+                io: Some(IoCause::new(e)),
+                ..err("cannot read".into())
+            },
+            refused => err(refused.to_string()),
         })?;
         let v: Value = serde_json::from_str(&text).map_err(|e| err(format!("not valid JSON: {e}")))?;
         Self::from_value(&v, &file, path.parent().unwrap_or(Path::new(".")))

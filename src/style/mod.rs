@@ -135,9 +135,12 @@ impl Default for Style {
 impl Style {
     pub fn load(path: &Path) -> Result<Self, StyleError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| StyleError {
-            io: Some(IoCause::new(e)),
-            ..StyleError::at(&file, FormatError::new("(file)", "cannot read"))
+        let text = crate::confine::read_text(path, crate::confine::STYLE_BYTES).map_err(|e| match e {
+            crate::confine::TextError::Io(e) => StyleError {
+                io: Some(IoCause::new(e)),
+                ..StyleError::at(&file, FormatError::new("(file)", "cannot read"))
+            },
+            refused => StyleError::at(&file, FormatError::new("(file)", refused.to_string())),
         })?;
         Self::parse(&text, &file, path.parent().unwrap_or(Path::new(".")))
     }

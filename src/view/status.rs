@@ -139,6 +139,9 @@ pub fn trace_line(
         "window_id": window_id,
         "window": layout.window,
         "image": layout.image,
+        // What the session renders at: the image area's size, or the size
+        // kept where a larger one did not fit in memory.
+        "extent": session.extent(),
         "panel": layout.panel,
         "focused": focused,
         "scene": session.scene().name,

@@ -5,6 +5,8 @@
 
 #[path = "../../examples/fuzz/engine.rs"]
 mod engine;
+#[path = "../../examples/fuzz/kinds.rs"]
+mod kinds;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -88,6 +90,13 @@ fn fuzz_draco_bounded() {
 #[test]
 fn fuzz_styles_bounded() {
     run(Kind::Style, 200);
+}
+
+/// Devices, FIFOs, huge sparse files and loops where styles, scripts and
+/// CSVs are expected.
+#[test]
+fn fuzz_paths_bounded() {
+    run(Kind::Paths, 100);
 }
 
 #[test]

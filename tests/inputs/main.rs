@@ -11,6 +11,7 @@ mod cli;
 mod confine_race;
 mod fuzz_smoke;
 mod hostile_inputs;
+mod hostile_paths;
 mod memory_limits;
 mod script_cli;
 mod segment;

@@ -83,10 +83,16 @@ pub struct View<'x> {
 impl<'x> View<'x> {
     /// Starts the window and waits for its first scene frame.
     pub fn start(x: &'x Xvfb, dir: &Path, args: &[&str]) -> Self {
+        Self::start_with_env(x, dir, args, &[])
+    }
+
+    /// [`View::start`] with these environment variables set.
+    pub fn start_with_env(x: &'x Xvfb, dir: &Path, args: &[&str], env: &[(&str, &str)]) -> Self {
         let mut child = x
             .command(env!("CARGO_BIN_EXE_projtex"))
             .arg("view")
             .args(args)
+            .envs(env.iter().copied())
             .env("PROJTEX_VIEW_TRACE", "1")
             .env("RUST_LOG", "warn")
             .current_dir(dir)

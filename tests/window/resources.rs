@@ -121,3 +121,61 @@ fn a_long_drag_a_resize_and_edits_leave_every_resource_count_as_it_was() {
     assert!(err.contains("validation: 0 error(s), 0 warning(s)"), "{err}");
     std::fs::remove_dir_all(&d).ok();
 }
+
+/// A resize to a size whose frame does not fit in the GPU memory free is
+/// refused: the window says so, keeps rendering at its previous size and
+/// runs on; a size that fits is taken again after it.
+#[test]
+fn a_resize_beyond_free_memory_keeps_the_previous_size() {
+    let Some(x) = Xvfb::start() else { return };
+    let d = temp_dir("over-budget");
+    let args = ["--width", "640", "--height", "480", "--validate"];
+    // What the window holds at rest, without a limit.
+    let mut v = View::start(&x, &d, &args);
+    let rest = v.wait_for("the anti-aliased frame", |t| t["antialiased"] == true)["gpu_bytes"]
+        .as_u64()
+        .unwrap();
+    let _ = v.quit();
+    // Room for a frame of 480×500 at one sample (about 9 MB), not for
+    // one of 1280×1200 (about 58 MB).
+    let limit = (rest + (16 << 20)).to_string();
+    let mut v = View::start_with_env(&x, &d, &args, &[("PROJTEX_MEMORY_LIMIT", &limit)]);
+    v.wait_for("the anti-aliased frame", |t| t["antialiased"] == true);
+    let t = v.act(
+        "a resize too large",
+        |v| v.xdotool(&["windowsize", "WIN", "1600", "1200"]),
+        |t| t["window"] == json!([1600, 1200]),
+    );
+    assert_eq!(t["extent"], json!([320, 480]), "the previous size stays: {t}");
+    // The message shows from the next frame on (the panel was drawn
+    // before the resize was tried); a pointer move draws one.
+    let t = v.act(
+        "a frame after the refusal",
+        |v| v.move_to(100, 100),
+        |t| !t["message"].is_null(),
+    );
+    assert_eq!(t["extent"], json!([320, 480]), "the previous size stays: {t}");
+    let message = t["message"].as_str().unwrap_or_default().to_owned();
+    for needle in [
+        "kept 320×480",
+        "a 1280×1200 frame",
+        "needs",
+        "free (PROJTEX_MEMORY_LIMIT)",
+    ] {
+        assert!(
+            message.contains(needle),
+            "the message lacks {needle:?}: {}",
+            t["message"]
+        );
+    }
+    let t = v.act(
+        "a resize that fits",
+        |v| v.xdotool(&["windowsize", "WIN", "800", "500"]),
+        |t| t["window"] == json!([800, 500]),
+    );
+    assert_eq!(t["extent"], json!([480, 500]), "{t}");
+    assert_eq!(t["validation"], json!({"errors": 0, "warnings": 0}));
+    let (status, err) = v.quit();
+    assert!(status.success(), "{err}");
+    std::fs::remove_dir_all(&d).ok();
+}

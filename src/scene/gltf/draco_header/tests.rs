@@ -78,7 +78,7 @@ fn load() -> Option<Model> {
     })
 }
 
-fn view<'a>(m: &'a Model, i: usize) -> &'a [u8] {
+fn view(m: &Model, i: usize) -> &[u8] {
     let (o, l) = m.views[i];
     &m.bin[o..o + l]
 }
