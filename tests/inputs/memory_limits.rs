@@ -85,17 +85,21 @@ fn no_address_space_limit_gives_a_signal_or_a_panic() {
     std::fs::remove_dir_all(&d).ok();
 }
 
+/// `projtex render` at `width`×`height` with 64 MB of GPU memory free.
+fn render_in_64_mb(dir: &std::path::Path, width: &str, height: &str) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_projtex"))
+        .args(["render", "--width", width, "--height", height, "--out", "x.png"])
+        .current_dir(dir)
+        .env("PROJTEX_MEMORY_LIMIT", "64M")
+        .output()
+        .unwrap()
+}
+
 #[test]
 fn a_frame_beyond_free_memory_is_refused_with_its_size() {
     let d = temp_dir("over-budget");
-    let o = Command::new(env!("CARGO_BIN_EXE_projtex"))
-        .args(["render", "--width", "4000", "--height", "3000", "--out", "x.png"])
-        .current_dir(&d)
-        .env("PROJTEX_MEMORY_LIMIT", "64M")
-        .output()
-        .unwrap();
     assert_clean_failure(
-        &o,
+        &render_in_64_mb(&d, "4000", "3000"),
         &[
             "a 4000×3000 frame with 9 samples per pixel",
             "needs",
@@ -105,12 +109,7 @@ fn a_frame_beyond_free_memory_is_refused_with_its_size() {
     );
     assert!(!d.join("x.png").exists());
     // Under the same limit a small frame fits.
-    let o = Command::new(env!("CARGO_BIN_EXE_projtex"))
-        .args(["render", "--width", "64", "--height", "48", "--out", "x.png"])
-        .current_dir(&d)
-        .env("PROJTEX_MEMORY_LIMIT", "64M")
-        .output()
-        .unwrap();
+    let o = render_in_64_mb(&d, "64", "48");
     assert!(o.status.success(), "{}", common::stderr(&o));
     std::fs::remove_dir_all(&d).ok();
 }
