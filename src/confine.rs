@@ -449,7 +449,12 @@ mod tests {
                         .unwrap();
                     }
                 });
-                for _ in 0..1000 {
+                // At least 1,000 rounds, and on until both states were seen
+                // (on a busy machine the swapper may not run for a while).
+                let t = std::time::Instant::now();
+                let mut rounds = 0;
+                while rounds < 1000 || (inside == 0 || refused == 0) && t.elapsed().as_secs() < 20 {
+                    rounds += 1;
                     match f.open_file(Path::new("sub/f")).and_then(|o| o.read_prefix(2)) {
                         Ok(b) => {
                             assert_eq!(b, b"in", "{r:?} read outside");

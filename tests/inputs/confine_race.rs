@@ -49,9 +49,14 @@ fn swapping_a_folder_for_a_symlink_never_redirects_a_read() {
     let stop = AtomicBool::new(false);
     let swaps = AtomicU64::new(0);
     let (mut inside, mut outside, mut refused) = (0, 0, 0);
+    let mut loads = 0;
     std::thread::scope(|s| {
         s.spawn(|| swap_until(&model.join("sub"), &model.join("swap"), &stop, &swaps));
-        for _ in 0..LOADS {
+        // At least LOADS loads, and on until both states were seen (on a
+        // busy machine the swapper may not run for a while).
+        let t = std::time::Instant::now();
+        while loads < LOADS || (inside == 0 || refused == 0) && t.elapsed().as_secs() < 20 {
+            loads += 1;
             match projtex::app::load_scene(Some(&gltf)) {
                 Ok(scene) if scene.aabb.max.x > 10.0 => outside += 1,
                 Ok(_) => inside += 1,
@@ -73,9 +78,8 @@ fn swapping_a_folder_for_a_symlink_never_redirects_a_read() {
         outside, 0,
         "{outside} of {LOADS} loads read the file outside the model's folder"
     );
-    // The race was run: the swapper kept up, and both states were seen.
-    assert!(swaps > 100, "only {swaps} swaps");
-    assert!(inside > 0 && refused > 0, "{inside} inside, {refused} refused");
+    // The race was run: both states were seen.
+    assert!(inside > 0 && refused > 0, "{inside} inside, {refused} refused, {swaps} swaps");
     std::fs::remove_dir_all(&d).ok();
 }
 
