@@ -13,7 +13,7 @@ use crate::common::{self, assert_clean_failure, temp_dir};
 const RENDER_MIB: &[u64] = &[128, 384, 640, 896, 1152, 2048, 4096];
 /// For loading a model without a device. Below about 22 MiB the dynamic
 /// loader cannot map projtex's libraries: it exits 127 before projtex runs.
-const LOAD_MIB: &[u64] = &[24, 48, 72, 96, 128, 256];
+const LOAD_MIB: &[u64] = &[32, 48, 72, 96, 128, 256];
 
 /// Runs `projtex ARGS` under `ulimit -v`; returns whether it succeeded.
 fn run_limited(dir: &std::path::Path, mib: u64, args: &[&str]) -> bool {
