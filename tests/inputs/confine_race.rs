@@ -79,7 +79,10 @@ fn swapping_a_folder_for_a_symlink_never_redirects_a_read() {
         "{outside} of {LOADS} loads read the file outside the model's folder"
     );
     // The race was run: both states were seen.
-    assert!(inside > 0 && refused > 0, "{inside} inside, {refused} refused, {swaps} swaps");
+    assert!(
+        inside > 0 && refused > 0,
+        "{inside} inside, {refused} refused, {swaps} swaps"
+    );
     std::fs::remove_dir_all(&d).ok();
 }
 
