@@ -73,10 +73,10 @@ fn swapping_a_folder_for_a_symlink_never_redirects_a_read() {
         stop.store(true, Ordering::Relaxed);
     });
     let swaps = swaps.load(Ordering::Relaxed);
-    eprintln!("{LOADS} loads under {swaps} swaps: {inside} inside, {refused} refused, {outside} outside");
+    eprintln!("{loads} loads under {swaps} swaps: {inside} inside, {refused} refused, {outside} outside");
     assert_eq!(
         outside, 0,
-        "{outside} of {LOADS} loads read the file outside the model's folder"
+        "{outside} of {loads} loads read the file outside the model's folder"
     );
     // The race was run: both states were seen.
     assert!(
