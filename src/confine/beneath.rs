@@ -166,10 +166,7 @@ impl Folder {
     /// replaced. An existing target's permissions are kept. `..` in `rel`
     /// is refused. Returns where the file was written.
     pub fn write_atomic(&self, rel: &Path, bytes: &[u8]) -> Result<PathBuf, ConfineError> {
-        relative_checked(rel, &self.shown)?;
-        if rel.components().any(|c| matches!(c, Component::ParentDir)) || !has_name(rel) {
-            return Err(self.outside());
-        }
+        self.check_output_name(rel)?;
         let mut rel = rel.to_owned();
         for _ in 0..MAX_LINKS {
             let (dir, name) = self.parent_and_name(&rel)?;
@@ -198,6 +195,17 @@ impl Folder {
             }
         }
         Err(ConfineError::Io(Errno::LOOP.into()))
+    }
+
+    /// The checks on a name to write that need no file system (what
+    /// [`Folder::write_atomic`] checks first): relative, without `..`,
+    /// naming a file.
+    pub fn check_output_name(&self, rel: &Path) -> Result<(), ConfineError> {
+        relative_checked(rel, &self.shown)?;
+        if rel.components().any(|c| matches!(c, Component::ParentDir)) || !has_name(rel) {
+            return Err(self.outside());
+        }
+        Ok(())
     }
 
     fn replace(

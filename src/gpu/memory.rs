@@ -54,8 +54,6 @@ impl BudgetSource {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Budget {
     pub free: u64,
-    /// The heap the figure is for.
-    pub heap: u64,
     pub source: BudgetSource,
 }
 
@@ -107,7 +105,6 @@ impl Device {
         else {
             return Budget {
                 free: 0,
-                heap: 0,
                 source: BudgetSource::HeapSize,
             };
         };
@@ -120,14 +117,12 @@ impl Device {
             if b > 0 {
                 return Budget {
                     free: b.saturating_sub(u),
-                    heap: heap.size,
                     source: BudgetSource::MemoryBudget,
                 };
             }
         }
         Budget {
             free: heap.size.saturating_sub(used),
-            heap: heap.size,
             source: BudgetSource::HeapSize,
         }
     }

@@ -13,9 +13,16 @@ use crate::scene::Scene;
 /// depth (4), per output pixel the output, the read-back, the factor and
 /// two blur images (4 each).
 pub fn frame_bytes(size: [u32; 2], samples: u32) -> u64 {
+    target_bytes(size, samples, 32)
+}
+
+/// Bytes of the targets of a frame of `size` with `samples` per pixel whose
+/// G-buffer holds `bytes_per_sample`, and per output pixel the output, its
+/// read-back, and the enhancement's factor and two blur images.
+fn target_bytes(size: [u32; 2], samples: u32, bytes_per_sample: u64) -> u64 {
     let (stride, msaa) = sample_layout(samples);
     let pixels = size[0] as u64 * size[1] as u64;
-    pixels * (stride as u64 * stride as u64) * msaa as u64 * 32 + pixels * 20
+    pixels * (stride as u64 * stride as u64) * msaa as u64 * bytes_per_sample + pixels * 20
 }
 
 /// The parts of a renderer's memory, in bytes.
@@ -41,12 +48,8 @@ impl FrameMemory {
         let vertices = scene.positions.len() as u64 * (12 + 12);
         let indices = scene.indices.len() as u64 * 4;
         let layers = resolved.transfers.len() as u64;
-        let (stride, msaa) = sample_layout(settings.samples);
-        let pixels = settings.extent[0] as u64 * settings.extent[1] as u64;
         Self {
-            // Per output pixel: the output, its read-back, and the
-            // enhancement's factor and two blur images.
-            targets: pixels * (stride as u64 * stride as u64) * msaa as u64 * bytes_per_sample + pixels * 20,
+            targets: target_bytes(settings.extent, settings.samples, bytes_per_sample),
             geometry: 2 * (vertices + indices),
             transfer: 2 * layers * transfer_texels as u64 * 16,
         }

@@ -41,6 +41,30 @@ pub fn intensity_format(f: IntensityFormat, color: bool) -> vk::Format {
     }
 }
 
+/// The formats of the colour targets [`GBufferTargets::new`] makes (`None`:
+/// not made); depth is always [`DEPTH_FORMAT`].
+struct TargetFormats {
+    intensity: Option<vk::Format>,
+    normal: Option<vk::Format>,
+    id: Option<vk::Format>,
+}
+
+impl TargetFormats {
+    fn of(normals: Option<NormalTarget>, intensity: IntensityFormat, color: bool) -> Self {
+        let packed = normals == Some(NormalTarget::Packed);
+        // A colour or 8-bit intensity does not fit the packed target's half.
+        let packed_intensity = packed && !color && intensity == IntensityFormat::Float16;
+        Self {
+            intensity: (!packed_intensity).then(|| intensity_format(intensity, color)),
+            normal: normals.map(|n| match n {
+                NormalTarget::Float16 => NORMAL_FORMAT,
+                NormalTarget::Packed => PACKED_NORMAL_FORMAT,
+            }),
+            id: (!packed).then_some(ID_FORMAT),
+        }
+    }
+}
+
 pub struct GBufferTargets {
     /// Absent where the packed normal target holds the intensity.
     pub intensity: Option<Image>,
@@ -61,22 +85,18 @@ impl GBufferTargets {
     /// Bytes per sample of the targets [`GBufferTargets::new`] makes with
     /// these arguments (for the estimate before they are made).
     pub fn bytes_per_sample(normals: Option<NormalTarget>, intensity: IntensityFormat, color: bool) -> u64 {
-        let packed = normals == Some(NormalTarget::Packed);
-        let packed_intensity = packed && !color && intensity == IntensityFormat::Float16;
-        let intensity = match (packed_intensity, intensity, color) {
-            (true, ..) => 0,
-            (false, IntensityFormat::Float16, false) => 2,
-            (false, IntensityFormat::Float16, true) => 8,
-            (false, IntensityFormat::Unorm8, false) => 1,
-            (false, IntensityFormat::Unorm8, true) => 4,
-        };
-        let normal = match normals {
-            Some(NormalTarget::Float16) => 8,
-            Some(NormalTarget::Packed) => 16,
-            None => 0,
-        };
-        let id = if packed { 0 } else { 4 };
-        intensity + normal + id + 4
+        let f = TargetFormats::of(normals, intensity, color);
+        [f.intensity, f.normal, f.id, Some(DEPTH_FORMAT)]
+            .into_iter()
+            .flatten()
+            // Every target format is one `texel_size` knows; the largest
+            // texel stands in for one it would not.
+            .map(|format| {
+                ImageDesc::new_2d(format, [1, 1], vk::ImageUsageFlags::empty())
+                    .texel_size()
+                    .unwrap_or(16)
+            })
+            .sum()
     }
 
     /// Targets for an `output`-sized image with `samples` per pixel (see
@@ -110,29 +130,29 @@ impl GBufferTargets {
             ..ImageDesc::new_2d(format, extent, usage)
         };
         let depth_usage = vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT | vk::ImageUsageFlags::SAMPLED | copy;
-        let packed = normals == Some(NormalTarget::Packed);
-        // A colour or 8-bit intensity does not fit the packed target's half.
-        let packed_intensity = packed && !color && intensity == IntensityFormat::Float16;
+        let f = TargetFormats::of(normals, intensity, color);
         let image = |format, usage, name| Image::new(device, desc(format, usage), name);
         Ok(Self {
-            intensity: match packed_intensity {
-                true => None,
-                false => Some(image(
-                    intensity_format(intensity, color),
-                    attachment | copy,
-                    // Named apart so that `--json` shows which one a scene got.
-                    if color { "gbuffer colour" } else { "gbuffer intensity" },
-                )?),
-            },
+            intensity: f
+                .intensity
+                .map(|format| {
+                    image(
+                        format,
+                        attachment | copy,
+                        // Named apart so that `--json` shows which one a scene got.
+                        if color { "gbuffer colour" } else { "gbuffer intensity" },
+                    )
+                })
+                .transpose()?,
             normal: match normals {
                 Some(NormalTarget::Float16) => Some(image(NORMAL_FORMAT, attachment, "gbuffer normal")?),
                 Some(NormalTarget::Packed) => Some(image(PACKED_NORMAL_FORMAT, attachment | copy, "gbuffer packed")?),
                 None => None,
             },
-            id: match packed {
-                true => None,
-                false => Some(image(ID_FORMAT, attachment | copy, "gbuffer object id")?),
-            },
+            id: f
+                .id
+                .map(|format| image(format, attachment | copy, "gbuffer object id"))
+                .transpose()?,
             depth: image(DEPTH_FORMAT, depth_usage, "gbuffer depth")?,
             extent,
             output,

@@ -55,7 +55,7 @@
 //! `script.json: events[3] (mouse_move): missing field `y``; the file
 //! format itself is [`format`].
 
-use std::path::{Component, Path, PathBuf};
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use serde_json::Value;
@@ -192,7 +192,7 @@ impl OutputFolder {
     /// Where `rel` goes (as reported), checked without writing: a name
     /// that would leave the folder is refused here.
     pub fn path(&self, rel: &Path) -> Result<PathBuf> {
-        check_output(rel).map_err(|e| self.refused(rel, &e))?;
+        self.folder.check_output_name(rel).map_err(|e| refused(rel, &e))?;
         Ok(self.dir.join(rel))
     }
 
@@ -203,40 +203,13 @@ impl OutputFolder {
 
     /// Writes `bytes` to `rel` atomically beneath the folder.
     pub fn write(&self, rel: &Path, bytes: &[u8]) -> Result<PathBuf> {
-        self.folder
-            .write_atomic(rel, bytes)
-            .map_err(|e| self.refused(rel, &e))?;
+        self.folder.write_atomic(rel, bytes).map_err(|e| refused(rel, &e))?;
         Ok(self.dir.join(rel))
-    }
-
-    fn refused(&self, rel: &Path, e: &ConfineError) -> anyhow::Error {
-        let root = self.folder.path().to_owned();
-        let e = match e {
-            ConfineError::Outside { .. } => ConfineError::Outside { root }.to_string(),
-            ConfineError::Absolute { .. } => ConfineError::Absolute { root }.to_string(),
-            e => e.to_string(),
-        };
-        anyhow::anyhow!("output path {:?} {e}", rel.display().to_string())
     }
 }
 
-/// The checks on an output's name that need no file system: relative,
-/// without `..`, naming a file.
-fn check_output(rel: &Path) -> Result<(), ConfineError> {
-    if rel.as_os_str().is_empty() {
-        return Err(ConfineError::Empty);
-    }
-    if rel.has_root() {
-        return Err(ConfineError::Absolute { root: PathBuf::new() });
-    }
-    let ok = rel
-        .components()
-        .all(|c| matches!(c, Component::Normal(_) | Component::CurDir))
-        && matches!(rel.components().next_back(), Some(Component::Normal(_)));
-    if !ok {
-        return Err(ConfineError::Outside { root: PathBuf::new() });
-    }
-    Ok(())
+fn refused(rel: &Path, e: &ConfineError) -> anyhow::Error {
+    anyhow::anyhow!("output path {:?} {e}", rel.display().to_string())
 }
 
 /// Replays a script through `session.handle`, writing its screenshots and
