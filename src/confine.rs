@@ -191,12 +191,6 @@ pub fn open_regular(path: &Path) -> Result<Opened, ConfineError> {
     })
 }
 
-/// Reads exactly `wanted` bytes from the start of a regular file the person
-/// named (see [`Opened::read_prefix`]).
-pub fn read_prefix(path: &Path, wanted: u64) -> Result<Vec<u8>, ConfineError> {
-    open_regular(path)?.read_prefix(wanted)
-}
-
 /// Reads a whole regular file the person named of at most `limit` bytes.
 pub fn read_bounded(path: &Path, limit: u64) -> Result<Vec<u8>, ReadError> {
     open_regular(path)?.read_bounded(limit)
@@ -480,7 +474,7 @@ mod tests {
     #[test]
     fn devices_are_not_opened() {
         assert!(matches!(
-            read_prefix(Path::new("/dev/zero"), 16),
+            open_regular(Path::new("/dev/zero")).and_then(|o| o.read_prefix(16)),
             Err(ConfineError::NotRegular("a character device"))
         ));
         assert!(matches!(

@@ -171,28 +171,33 @@ impl Folder {
         for _ in 0..MAX_LINKS {
             let (dir, name) = self.parent_and_name(&rel)?;
             let dir = self.reopen_dir(dir)?;
-            match rustix::fs::statat(&dir, name.as_os_str(), AtFlags::SYMLINK_NOFOLLOW) {
+            // The entry itself (a symlink is not followed), as a path-only
+            // handle whose metadata names its kind as every refusal does.
+            let entry = match rustix::fs::openat(
+                &dir,
+                name.as_os_str(),
+                OFlags::PATH | OFlags::NOFOLLOW | OFlags::CLOEXEC,
+                Mode::empty(),
+            ) {
                 Err(Errno::NOENT) => return self.replace(&dir, &name, None, bytes, &rel),
                 Err(e) => return Err(ConfineError::Io(e.into())),
-                Ok(st) => {
-                    let kind = rustix::fs::FileType::from_raw_mode(st.st_mode);
-                    if kind == rustix::fs::FileType::Symlink {
-                        let link = rustix::fs::readlinkat(&dir, name.as_os_str(), Vec::new())
-                            .map_err(|e| ConfineError::Io(e.into()))?;
-                        let link = PathBuf::from(OsStr::from_bytes(link.as_bytes()));
-                        if link.has_root() {
-                            return Err(self.outside());
-                        }
-                        rel = rel.parent().unwrap_or(Path::new("")).join(link);
-                        continue;
-                    }
-                    if kind != rustix::fs::FileType::RegularFile {
-                        return Err(ConfineError::NotReplaced(file_type_name(kind)));
-                    }
-                    let mode = Mode::from_raw_mode(st.st_mode);
-                    return self.replace(&dir, &name, Some(mode), bytes, &rel);
+                Ok(fd) => fd,
+            };
+            let meta = File::from(entry.try_clone()?).metadata()?;
+            if meta.is_symlink() {
+                let link = rustix::fs::readlinkat(&entry, "", Vec::new()).map_err(|e| ConfineError::Io(e.into()))?;
+                let link = PathBuf::from(OsStr::from_bytes(link.as_bytes()));
+                if link.has_root() {
+                    return Err(self.outside());
                 }
+                rel = rel.parent().unwrap_or(Path::new("")).join(link);
+                continue;
             }
+            if !meta.is_file() {
+                return Err(ConfineError::NotReplaced(kind_of(&meta)));
+            }
+            let mode = Mode::from_raw_mode(std::os::unix::fs::PermissionsExt::mode(&meta.permissions()));
+            return self.replace(&dir, &name, Some(mode), bytes, &rel);
         }
         Err(ConfineError::Io(Errno::LOOP.into()))
     }
@@ -394,16 +399,4 @@ fn push_components(stack: &mut Vec<OsString>, path: &Path) -> Result<(), ()> {
 
 fn has_name(rel: &Path) -> bool {
     matches!(rel.components().next_back(), Some(Component::Normal(_)))
-}
-
-fn file_type_name(kind: rustix::fs::FileType) -> &'static str {
-    use rustix::fs::FileType as T;
-    match kind {
-        T::Fifo => "a FIFO",
-        T::CharacterDevice => "a character device",
-        T::BlockDevice => "a block device",
-        T::Socket => "a socket",
-        T::Directory => "a directory",
-        _ => "not a regular file",
-    }
 }
